@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_campbell.py [--repeat 5]
 
-Reports the median wall time of :func:`samtb.campbell.campbell` (steady states, linearisation, gyroscopic
+Reports the median wall time of :func:`samtb.analysis.campbell.campbell` (steady states, linearisation, gyroscopic
 eigen-solutions, MAC tracking, events; with and without the root refinement of critical speeds) for the
 uniform beam of slenderness 70 (Euler–Bernoulli, 20 coordinates) and the Kane beam (Timoshenko, shear
 condensed, 21 coordinates), and of the bending-only problem for comparison. Not a test: timings depend on
@@ -17,8 +17,8 @@ import time
 
 import numpy as np
 
-from samtb.campbell import campbell
-from samtb.config import case_from_dict, load_case
+from samtb.analysis.campbell import campbell
+from samtb.io.case import case_from_dict, load_case
 
 
 def timed(fn, repeat):

@@ -61,7 +61,7 @@ def samtb_total(modes, rtol):
 
 
 def accuracy_table(ref_v, quick):
-    from samtb import crosscheck
+    from samtb.analysis import crosscheck
 
     scale = np.abs(ref_v).max()
     rows = []
@@ -87,8 +87,8 @@ def cheapest(rows, code, level):
 
 
 def rhs_costs():
-    from samtb import kernels
-    from samtb.integrate import _System
+    from samtb.solve import kernels
+    from samtb.solve.integrate import _System
 
     a = np.random.default_rng(0).standard_normal((1000, 1000))
     t = time.perf_counter()
@@ -145,7 +145,7 @@ def startup():
 
 
 def scaling(out_dir: Path):
-    from samtb.plotting import figure, save_figure
+    from samtb.io.plotting import figure, save_figure
 
     modes = [3, 5, 8, 10, 14, 20]
     walls = []

@@ -1,4 +1,4 @@
-"""Wall time per step: the compiled Radau kernel (samtb.radau) against scipy's Radau.
+"""Wall time per step: the compiled Radau kernel (samtb.solve.radau) against scipy's Radau.
 
 Run: ``python benchmarks/bench_radau.py [--repeat N]``
 
@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from samtb import radau as R
+from samtb.solve import radau as R
 
 
 
@@ -58,8 +58,8 @@ def van_der_pol(t, y, args):
 
 
 def fd_jacobian(fun, jac_scale):
-    """samtb's scipy-path Jacobian (samtb.integrate._fd_jacobian)."""
-    from samtb.integrate import _fd_jacobian
+    """samtb's scipy-path Jacobian (samtb.solve.integrate._fd_jacobian)."""
+    from samtb.solve.integrate import _fd_jacobian
 
     return lambda t, y: _fd_jacobian(fun, t, y, fun(t, y), jac_scale)
 
@@ -117,7 +117,7 @@ def compare(name, fun_nb, fun_py, args, y0, t_end, t_eval, rtol, atol, repeat):
     diff = np.abs(samples - sol.y.T) / (atol + rtol * np.abs(sol.y.T))
     print(f"\n{name}: n = {y0.size}, rtol = {rtol:g}")
     print(f"  {'':28s}{'steps':>7s}{'wall [s]':>11s}{'us/step':>10s}{'ratio':>9s}")
-    print(f"  {'kernel (samtb.radau)':28s}{steps:7d}{t_k:11.4f}{1e6 * t_k / steps:10.2f}{1.0:9.1f}")
+    print(f"  {'kernel (samtb.solve.radau)':28s}{steps:7d}{t_k:11.4f}{1e6 * t_k / steps:10.2f}{1.0:9.1f}")
     print(f"  {'scipy, samtb FD jac':28s}{steps_s:7d}{t_s:11.4f}{1e6 * t_s / steps_s:10.2f}"
           f"{(t_s / steps_s) / (t_k / steps):9.1f}")
     print(f"  {'scipy, default num_jac':28s}{steps_d:7d}{t_d:11.4f}{1e6 * t_d / steps_d:10.2f}"

@@ -37,8 +37,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 def _run(plan, executor, workers=1, **kw):
     """(cases/s, utilisation): utilisation = CPU seconds of the runs / (workers x wall seconds)."""
-    from samtb.store import CaseStore
-    from samtb.sweep import execute
+    from samtb.sweep.store import CaseStore
+    from samtb.sweep.study import execute
 
     cpu = []
     directory = tempfile.mkdtemp(prefix="bench-sweep-")
@@ -52,7 +52,7 @@ def _run(plan, executor, workers=1, **kw):
 
 
 def _warm_up(client, plan, n_workers):
-    from samtb.sweep import run_task
+    from samtb.sweep.study import run_task
 
     payload = plan.runs[0].payload()
     workers = list(client.scheduler_info()["workers"])
@@ -71,7 +71,7 @@ def main(argv=None):
     from dask.distributed import Client
 
     from samtb import __version__
-    from samtb.sweep import load_study, local_cluster, run_task, single_blas_thread
+    from samtb.sweep.study import load_study, local_cluster, run_task, single_blas_thread
 
     counts = [int(n) for n in args.workers.split(",")]
     plan = load_study(args.study).plan()

@@ -1,4 +1,4 @@
-"""`samtb animate` and samtb.animate: the beam drawn from a NetCDF result alone.
+"""`samtb animate` and samtb.io.animation: the beam drawn from a NetCDF result alone.
 
 References: the result's own shape methods (SimulationResult.shape / shape_inertial, which integrate the
 kinematics independently of the node arrays stored in the file), the definition of the magnification, and
@@ -12,9 +12,9 @@ import pytest
 from click.testing import CliRunner
 
 from samtb import Hub, ModelOptions, SpinUp, build_model, simulate_model
-from samtb.animate import BeamHistory, animate, auto_scale, frame_times, load_history, magnified
+from samtb.io.animation import BeamHistory, animate, auto_scale, frame_times, load_history, magnified
 from samtb.cli import main
-from samtb.studies.common import kane_beam
+from samtb.reproduce.common import kane_beam
 
 
 @pytest.fixture(scope="module")

@@ -1,10 +1,10 @@
-"""Shape families (samtb.bases): the properties the model relies on."""
+"""Shape families (samtb.model.bases): the properties the model relies on."""
 
 import numpy as np
 import pytest
 
-from samtb.bases import IntegratedLegendre, Legendre, Sine, WithConstant, field_bases
-from samtb.quadrature import gauss_elements
+from samtb.model.bases import IntegratedLegendre, Legendre, Sine, WithConstant, field_bases
+from samtb.model.quadrature import gauss_elements
 
 
 def _gram(values):

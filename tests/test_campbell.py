@@ -1,13 +1,13 @@
-"""Campbell diagrams (samtb.campbell): MAC tracking through crossings and veerings, critical speeds, output."""
+"""Campbell diagrams (samtb.analysis.campbell): MAC tracking through crossings and veerings, critical speeds, output."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from samtb.campbell import campbell, find_events, plot_campbell, track, write_campbell_csv, write_events_csv
-from samtb.config import load_case
-from samtb.vibration import ModeSet, case_frequencies
+from samtb.analysis.campbell import campbell, find_events, plot_campbell, track, write_campbell_csv, write_events_csv
+from samtb.io.case import load_case
+from samtb.analysis.vibration import ModeSet, case_frequencies
 
 
 def synthetic(coupling, speeds):
@@ -126,7 +126,7 @@ def test_campbell_outputs(tmp_path):
 
 
 def test_campbell_input_errors():
-    from samtb.config import CaseError
+    from samtb.io.case import CaseError
 
     case = load_case("examples/campbell_veering.toml")
     with pytest.raises(CaseError, match="--speeds"):

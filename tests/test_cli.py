@@ -17,7 +17,7 @@ import tempfile
 import numpy as np
 import pytest
 
-from samtb.results import CSV_COLUMNS
+from samtb.solve.results import CSV_COLUMNS
 
 
 # ---------------------------------------------------------------- case edits

@@ -25,7 +25,7 @@ from scipy.integrate import solve_bvp
 
 from samtb import (Beam, CallableMotion, Homogeneous, Hub, ModelOptions, SimulationError, SpinUp, TaperedSection,
                    build_model, simulate_model, steady_state)
-from samtb.integrate import Tolerances
+from samtb.solve.integrate import Tolerances
 
 BETA1 = 3.516015      # first root of 1 + cos(b) cosh(b) = 0, squared: 1.8751041^2
 KANE = Beam(8.0, TaperedSection(7.297e-5, 8.219e-9), Homogeneous(2767.0, 6.895e10, 0.3), 5 / 6)
@@ -246,12 +246,12 @@ def test_hybrid_departs_at_high_speed_by_its_truncation(kane_pairs):
 
 
 def test_first_order_model_of_ref9():
-    """samtb.studies.kane.first_order_history (the hybrid equations linearised in q about the undeformed beam,
+    """samtb.reproduce.kane.first_order_history (the hybrid equations linearised in q about the undeformed beam,
     Liu & Hong's first-order approximate coupling model): at omega0 = 0.6 rad/s it equals the nonlinear
     hybrid model up to the neglected terms, max_t|dv| <= 2 (v/l)^2 max|v| as above; at omega0 = 50 rad/s it stays
     bounded (it is linear) with a peak within 5 % of SAMTB's converged 2.559 m (fig. 3), where the nonlinear
     hybrid model diverges (at t ~ 5.2 s, |v| ~ 8 m)."""
-    from samtb.studies.kane import first_order_history
+    from samtb.reproduce.kane import first_order_history
 
     model = build_model(KANE, Hub(), ModelOptions(theory="hybrid", modes=8))
     t, v, u = first_order_history(model, SpinUp(0.6, 15.0), 30.0, 0.05)

@@ -13,11 +13,11 @@ from pathlib import Path
 import pytest
 
 import samtb
-from samtb import config
-from samtb.config import MISSING, CaseError, case_from_dict, load_case, read_toml
-from samtb.materials import Homogeneous, Polynomial, PowerLaw
-from samtb.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
-from samtb.sections import TaperedSection
+from samtb.io import case as config
+from samtb.io.case import MISSING, CaseError, case_from_dict, load_case, read_toml
+from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
+from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
+from samtb.model.sections import TaperedSection
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples"

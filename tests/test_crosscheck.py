@@ -1,7 +1,7 @@
 """samtb's time histories against an independent truth model: Exudyn's geometrically exact 2D beam.
 
 The reference is ``ObjectBeamGeometricallyExact2D`` (Simo–Reissner, shear
-deformable, inertial-frame finite elements; :mod:`samtb.crosscheck`). It
+deformable, inertial-frame finite elements; :mod:`samtb.analysis.crosscheck`). It
 shares no code and no discretisation idea with samtb (no floating frame, no
 assumed modes, a different integrator), so agreement checks the SAMTB
 kinematics, energies, equations and integration at once.
@@ -17,7 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 import samtb
-from samtb.crosscheck import (
+from samtb.analysis.crosscheck import (
     EXUDYN_MISSING, compare, converged_history, exudyn_available, exudyn_history, output_times,
 )
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import samtb
-from samtb.config import read_toml
-from samtb.results import CSV_COLUMNS
+from samtb.io.case import read_toml
+from samtb.solve.results import CSV_COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((REPO / "examples").glob("*.toml"))

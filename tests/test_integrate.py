@@ -1,4 +1,4 @@
-"""Time integration (samtb.integrate): conservation laws, work-energy balance, convergence, failures."""
+"""Time integration (samtb.solve.integrate): conservation laws, work-energy balance, convergence, failures."""
 
 import numpy as np
 import pytest
@@ -6,8 +6,8 @@ from scipy.integrate import cumulative_simpson
 
 from samtb import (Beam, FreeHub, Homogeneous, Hub, ModelOptions, SimulationError, SpinUp, TaperedSection,
                    Tolerances, build_model, simulate_model)
-from samtb.statics import steady_state
-from samtb.motion import ConstantSpeed
+from samtb.solve.statics import steady_state
+from samtb.model.motion import ConstantSpeed
 
 TIGHT = Tolerances(rtol=1e-9, atol_slope=1e-11, atol_strain=1e-14, rate=100.0)
 
@@ -118,10 +118,10 @@ def test_invalid_arguments():
 
 @pytest.mark.parametrize("case", ["kane", "wedge", "free"])
 def test_compiled_engine_agrees_with_scipy(case):
-    """The compiled Radau (samtb.radau over samtb.kernels) and scipy's Radau integrate the same
+    """The compiled Radau (samtb.solve.radau over samtb.solve.kernels) and scipy's Radau integrate the same
     equations with the same method, error control and Jacobian: the step sequences match to a few
     per cent and the histories to a few tolerance units (here 1e-5 of max |v_tip| at rtol 1e-7)."""
-    from samtb import kernels
+    from samtb.solve import kernels
 
     if not kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
@@ -146,7 +146,7 @@ def test_compiled_engine_agrees_with_scipy(case):
 
 
 def test_compiled_engine_reports_divergence_like_scipy():
-    from samtb import kernels
+    from samtb.solve import kernels
 
     if not kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")

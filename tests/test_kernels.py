@@ -1,13 +1,13 @@
-"""The compiled right-hand side (samtb.kernels) equals the numpy model to round-off."""
+"""The compiled right-hand side (samtb.solve.kernels) equals the numpy model to round-off."""
 
 import numpy as np
 import pytest
 
 from samtb import Beam, FreeHub, Homogeneous, Hub, ModelOptions, PowerLaw, SpinUp, TaperedSection, build_model
-from samtb.integrate import _System
-from samtb.motion import ConstantSpeed, TabulatedMotion
+from samtb.solve.integrate import _System
+from samtb.model.motion import ConstantSpeed, TabulatedMotion
 
-kernels = pytest.importorskip("samtb.kernels")
+kernels = pytest.importorskip("samtb.solve.kernels")
 if not kernels.HAVE_NUMBA:
     pytest.skip("numba not installed", allow_module_level=True)
 
@@ -57,7 +57,7 @@ def test_check_flags_divergence_and_unsupported_motions():
 @pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.pulse(5.0, 2.0, initial_speed=0.5)], ids=["spinup", "free"])
 def test_compiled_outputs_equal_numpy(motion, rot):
     """The compiled derived histories (torque, root loads, energies...) equal the batched numpy ones."""
-    from samtb.integrate import _outputs, _outputs_compiled
+    from samtb.solve.integrate import _outputs, _outputs_compiled
 
     model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=4, rotary_inertia=rot))
     rng = np.random.default_rng(4)

@@ -1,4 +1,4 @@
-"""The equations of motion of samtb.model against an independent evaluation of the energies.
+"""The equations of motion of samtb.model.equations against an independent evaluation of the energies.
 
 The reference here shares nothing with the model's assembly but the shape
 functions: positions are integrated on a fine grid with Simpson's rule
@@ -37,7 +37,7 @@ def _beam():
 
 
 class Reference:
-    """Energies of the hub-beam system evaluated on a fine grid, independently of samtb.model."""
+    """Energies of the hub-beam system evaluated on a fine grid, independently of samtb.model.equations."""
 
     def __init__(self, model):
         self.m = model

@@ -1,9 +1,9 @@
-"""Composite Gauss rule and the spectral cumulative-integration operator (samtb.quadrature)."""
+"""Composite Gauss rule and the spectral cumulative-integration operator (samtb.model.quadrature)."""
 
 import numpy as np
 import pytest
 
-from samtb.quadrature import gauss_elements
+from samtb.model.quadrature import gauss_elements
 
 
 @pytest.mark.parametrize("elements,points,grading", [(1, 8, 1.0), (4, 6, 1.0), (5, 7, 4.0)])

@@ -1,4 +1,4 @@
-"""The compiled Radau IIA integrator (samtb.radau) against independent references.
+"""The compiled Radau IIA integrator (samtb.solve.radau) against independent references.
 
 References: the matrix exponential (linear systems), harmonic closed forms (modal
 amplitudes of an undamped oscillator), the blow-up solution 1/(1 - t), and
@@ -26,7 +26,7 @@ import pytest
 from scipy.integrate import Radau, solve_ivp
 from scipy.linalg import expm
 
-from samtb import radau as R
+from samtb.solve import radau as R
 
 pytestmark = pytest.mark.skipif(not R.HAVE_NUMBA, reason="numba is not importable")
 
@@ -93,7 +93,7 @@ def run(fun, args, y0, t_end, t_eval, rtol, atol, check=None, jac_scale=None, ma
 
 def fd_jacobian(fun, jac_scale):
     """samtb's scipy-path Jacobian (integrate._fd_jacobian) as a callable ``jac`` for scipy."""
-    from samtb.integrate import _fd_jacobian
+    from samtb.solve.integrate import _fd_jacobian
 
     return lambda t, y: _fd_jacobian(fun, t, y, fun(t, y), jac_scale)
 
@@ -372,7 +372,7 @@ def test_module_imports_without_numba():
     code = (
         "import sys; sys.modules['numba'] = None\n"
         "import numpy as np\n"
-        "import samtb.radau as R\n"
+        "import samtb.solve.radau as R\n"
         "assert not R.HAVE_NUMBA\n"
         "try:\n"
         "    R.radau_integrate(None, None, (), 0.0, np.ones(1), 1.0, np.zeros(1), 1e-6, np.ones(1), np.ones(1),"
@@ -393,7 +393,7 @@ def test_new_process_loads_the_cached_kernel():
     code = (
         "import numpy as np\n"
         "from numba import njit\n"
-        "import samtb.radau as R\n"
+        "import samtb.solve.radau as R\n"
         "@njit\n"
         "def decay(t, y, args):\n"
         "    return -args[1][0] * y\n"

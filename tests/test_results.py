@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 
 import samtb
-from samtb.integrate import SimulationError
-from samtb.plotting import plot_tip
-from samtb.results import CSV_COLUMNS, SimulationResult, atomic_write
+from samtb.solve.integrate import SimulationError
+from samtb.io.plotting import plot_tip
+from samtb.common.files import atomic_write
+from samtb.solve.results import CSV_COLUMNS, SimulationResult
 
 CONTRACT = ("t", "theta", "theta_dot", "u_tip", "v_tip", "kinetic_energy", "strain_energy")
 REPO = Path(__file__).resolve().parents[1]
@@ -236,7 +237,7 @@ def test_failed_export_leaves_no_temp(kane_result, tmp_path, monkeypatch):
     def refuse(*args, **kwargs):
         raise OSError("no space left on device")
 
-    monkeypatch.setattr(np, "savetxt", refuse)
+    monkeypatch.setattr("samtb.common.files.csv_cell", refuse)   # fails midway through the file
     with pytest.raises(OSError):
         kane_result.to_csv(tmp_path / "r.csv")
     assert list(tmp_path.iterdir()) == []

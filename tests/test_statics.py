@@ -1,4 +1,4 @@
-"""Static analyses (samtb.statics) against closed forms and an independent BVP solver.
+"""Static analyses (samtb.solve.statics) against closed forms and an independent BVP solver.
 
 These also carry the convergence study that justifies the default basis:
 the polynomial basis converges spectrally, the paper's sine basis (eq. 8)
@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 from samtb import Beam, Homogeneous, Hub, ModelOptions, PowerLaw, TaperedSection, build_model
-from samtb.statics import steady_state, tip_load
+from samtb.solve.statics import steady_state, tip_load
 
 
 def _graded_wedge(area=3.255e-3, inertia=2.768e-5):

@@ -1,4 +1,4 @@
-"""The figure studies (samtb.studies), the report (samtb.report) and `samtb reproduce` for figures.
+"""The figure studies (samtb.reproduce), the report (samtb.reproduce.report) and `samtb reproduce` for figures.
 
 What is checked: the studies' independent helpers against closed forms; that every verdict follows from the
 numbers the study reports (recomputed here from the written CSV); that `samtb reproduce FIG --quick` writes a
@@ -17,9 +17,9 @@ import pytest
 from click.testing import CliRunner
 
 from samtb.cli import main
-from samtb.studies import FIGURES, StudyOptions, fig3
-from samtb.studies.common import AGREE, Curve, Claim, Panel, Study, Table, kane_beam, max_rel_diff, wedge_beam
-from samtb.studies.fgm import _monotone, _unimodal, static_lag
+from samtb.reproduce import FIGURES, StudyOptions, fig3
+from samtb.reproduce.common import AGREE, Curve, Claim, Panel, Study, Table, kane_beam, max_rel_diff, wedge_beam
+from samtb.reproduce.fgm import _monotone, _unimodal, static_lag
 
 VERDICTS = {"holds", "partly holds", "does not hold", "not checked"}
 QUICK = StudyOptions(quick=True, crosscheck=False)
@@ -110,7 +110,7 @@ def test_fig3_verdicts_follow_from_curves(fig3_two_speeds):
 def test_write_study_has_no_nan_and_marks_divergence(tmp_path):
     """A synthetic study with a diverged curve and a NaN table cell: the files hold no 'nan', the diverged
     curve has fewer rows, the section lists the claim and its verdict."""
-    from samtb.report import assemble_report, write_study
+    from samtb.reproduce.report import assemble_report, write_study
 
     t = np.linspace(0, 2, 21)
     s = Study("fig7", "Fig. 7 — synthetic", "claim text", ["p = 1"], ["c = 2"], layout=(1, 1))

@@ -31,9 +31,9 @@ import numpy as np
 import pytest
 
 from samtb import __version__
-from samtb.config import CaseError
-from samtb.store import CaseStore, Record
-from samtb.sweep import (HISTORIES, assemble, config_hash, default_store, execute, local_cluster, metric, open_study,
+from samtb.io.case import CaseError
+from samtb.sweep.store import CaseStore, Record
+from samtb.sweep.study import (HISTORIES, assemble, config_hash, default_store, execute, local_cluster, metric, open_study,
                          study_from_dict)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -412,7 +412,7 @@ def test_invalid_case_is_recorded_and_the_others_finish(tmp_path):
 def test_failing_run_is_recorded_and_retried_on_request(tmp_path, monkeypatch):
     """A run that raises (here: a patched solver failure) is stored with its message; --retry-failed redoes it."""
     import samtb.api
-    from samtb.integrate import SimulationError
+    from samtb.solve.integrate import SimulationError
 
     real = samtb.api.simulate
 
@@ -472,8 +472,8 @@ def test_time_axis_padded_when_an_axis_changes_the_duration(tmp_path):
 
 
 def test_frequency_analysis_path(tmp_path):
-    vibration = pytest.importorskip("samtb.vibration")
-    from samtb.config import case_from_dict
+    vibration = pytest.importorskip("samtb.analysis.vibration")
+    from samtb.io.case import case_from_dict
 
     data = example_data()
     data["axes"] = {"material.index": [0.5, 2.0]}

@@ -1,4 +1,4 @@
-"""Free vibration (samtb.vibration): bending-only, flapwise and coupled problems against independent references.
+"""Free vibration (samtb.analysis.vibration): bending-only, flapwise and coupled problems against independent references.
 
 Every check is normalised as |x - ref| / (atol + rtol |ref|) <= 1 with the tolerance
 justified where it is set. References: closed forms, exact transfer-matrix and
@@ -16,13 +16,13 @@ import scipy.integrate
 import scipy.linalg
 import scipy.optimize
 
-from samtb.beam import Beam, Hub
-from samtb.config import case_from_dict, load_case
-from samtb.integrate import steady_state
-from samtb.materials import Polynomial
-from samtb.model import ModelOptions, build_model
-from samtb.sections import TaperedSection
-from samtb.vibration import (
+from samtb.model.beam import Beam, Hub
+from samtb.io.case import case_from_dict, load_case
+from samtb.solve.integrate import steady_state
+from samtb.model.materials import Polynomial
+from samtb.model.equations import ModelOptions, build_model
+from samtb.model.sections import TaperedSection
+from samtb.analysis.vibration import (
     CoupledProblem, bending_problem, case_frequencies, coupled_modes, linearise, steady_state_newton,
 )
 
@@ -392,7 +392,7 @@ def test_linearisation_against_finite_differences(theory, rotary):
     differences is exact up to round-off (h_q is quadratic in qdot), rtol 1e-10; K has an O(h^2) truncation
     with h = 1e-6 rad / 1e-9 strain, rtol 1e-8 of max|K|. G must be skew-symmetric and K symmetric (the
     system is conservative at constant hub speed) to round-off (1e-12 relative); the steady state equals
-    samtb.integrate.steady_state (rtol 1e-10); the kinetic-energy split sums to M.
+    samtb.solve.integrate.steady_state (rtol 1e-10); the kinetic-energy split sums to M.
     """
     case = load_case("examples/fgm_wedge.toml")
     model = build_model(case.beam, Hub(0.3), ModelOptions(theory=theory, modes=5, rotary_inertia=rotary))
@@ -466,7 +466,7 @@ def test_dimensional_and_dimensionless_agree():
 def test_case_frequencies_table_and_errors():
     """FrequencyTable contract: shapes (n_speeds, K), ascending frequencies, mode shapes with unit maximum and a
     non-negative tip; bad input raises CaseError naming the key."""
-    from samtb.config import CaseError
+    from samtb.io.case import CaseError
 
     case = load_case("examples/table3_dimensionless.toml")
     t = case_frequencies(case, count=4)

@@ -12,7 +12,7 @@ from scipy.integrate import quad, solve_ivp
 
 from samtb import (Beam, Homogeneous, Hub, ModelOptions, PowerLaw, SpinUp, TaperedSection, Tolerances,
                    build_model, simulate_model)
-from samtb.statics import steady_state, tip_load
+from samtb.solve.statics import steady_state, tip_load
 
 wedge = Beam(4.0, TaperedSection(3.255e-3, 2.768e-5, 0.4, 0.2),
              PowerLaw(Homogeneous(2027.0, 70e9), Homogeneous(5700.0, 200e9), 1.0))

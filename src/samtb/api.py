@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from .config import MISSING, Case, CaseError
-from .integrate import SimulationError, simulate_model
-from .model import Model, build_model
-from .results import SimulationResult
+from samtb.io.case import MISSING, Case, CaseError
+from samtb.solve.integrate import SimulationError, simulate_model
+from samtb.model.equations import Model, build_model
+from samtb.solve.results import SimulationResult
 
 __all__ = ["model_of", "simulate"]
 
@@ -20,7 +20,7 @@ def model_of(case: Case) -> Model:
 def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
     """Simulate ``case`` (its ``[motion]`` and ``[simulation]``) and return the sampled result.
 
-    Keyword ``overrides`` go to :func:`samtb.integrate.simulate_model`
+    Keyword ``overrides`` go to :func:`samtb.solve.integrate.simulate_model`
     (e.g. ``tolerances=``, ``t_eval=``, ``initial_q=``).
 
     A result never holds a non-finite number: a run whose histories turn

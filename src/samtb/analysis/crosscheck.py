@@ -1,0 +1,457 @@
+r"""Independent truth model: a geometrically exact finite-element beam in Exudyn.
+
+The SAMTB equations (:mod:`samtb.model.equations`) are an assumed-modes discretisation
+in a floating frame. To check their time histories this module solves the
+same physical problem with a different method, no modal truncation and a
+different code base: the planar Simo–Reissner beam (Simo & Vu-Quoc 1986,
+*On the dynamics of flexible beams under large overall motions — the plane
+case*, J. Appl. Mech. 53) as implemented by ``ObjectBeamGeometricallyExact2D``
+in Exudyn (Gerstmayr, *Exudyn — a C++-based Python package for flexible
+multibody systems*, Multibody Syst. Dyn. 2023; https://github.com/jgerstmayr/EXUDYN).
+
+Finite-element model
+--------------------
+* ``elements`` two-node elements of equal length ``l / elements`` on the
+  beam axis, from the hub radius ``r0`` to ``r0 + l``, in the *inertial*
+  frame (no floating frame: the overall rotation is carried by the nodal
+  coordinates themselves, so the mass matrix is constant and every inertial
+  coupling — centrifugal stiffening, Coriolis, Euler — is exact).
+* Nodes are ``NodeRigidBody2D``: three coordinates each, the displacement
+  :math:`(u_X, u_Y)` of the axis point and the cross-section rotation
+  :math:`\psi_\mathrm{abs}` (absolute, i.e. hub angle + section rotation).
+* Per element (Exudyn source ``CObjectBeamGeometricallyExact2D.cpp``):
+  linear interpolation of position and rotation; the strains of the
+  Simo–Reissner beam, :math:`\Gamma_1 = \mathbf r'\cdot\mathbf e_1(\psi) - 1`
+  (stretch along the section normal), :math:`\Gamma_2 = \mathbf r'\cdot\mathbf e_2(\psi)`
+  (shear), :math:`K = \psi'` (curvature), evaluated at the element midpoint
+  (one-point reduced integration, which avoids shear locking; convergence
+  of tip quantities is :math:`O(h^2)`); strain energy
+  :math:`\tfrac12\int (EA\,\Gamma_1^2 + \kappa GA\,\Gamma_2^2 + EI\,K^2)\,ds`;
+  consistent mass matrix (3-point Gauss) with translational inertia
+  :math:`\rho A` and, optionally, the section's rotary inertia :math:`\rho I`.
+  These strains differ from SAMTB's (:math:`\varepsilon = |\mathbf r'| - 1`,
+  :math:`\gamma` the angle between tangent and section normal, MODEL.md §1)
+  only at second order in :math:`\gamma`: the two theories agree for small
+  shear angles, which is every case here.
+* Graded and tapered beams: each element gets the *average* over the element
+  of :math:`\rho A`, :math:`EA`, :math:`EI`, :math:`\kappa GA`, :math:`\rho I`
+  from :meth:`samtb.Beam.properties` (4-point Gauss–Legendre); the
+  piecewise-constant approximation is another :math:`O(h^2)` error that
+  refinement removes.
+
+Hub and clamp
+-------------
+* Prescribed motion: the three coordinates of the root node are driven by
+  ``CoordinateConstraint`` objects (``ObjectConnectorCoordinate``, equation
+  :math:`q_\mathrm{node} = \mathrm{offset}(t)`) whose ``offsetUserFunction``
+  returns the clamp kinematics :math:`u_X = r_0(\cos\theta - 1)`,
+  :math:`u_Y = r_0\sin\theta`, :math:`\psi_\mathrm{abs} = \theta` (index-3,
+  position-level constraints). The beam is thus clamped at radius ``r0``
+  along the hub's rotating x axis.
+* :class:`samtb.model.motion.FreeHub`: the root node carries an
+  ``ObjectRigidBody2D`` of zero mass and moment of inertia
+  ``hub.moment_of_inertia`` (a massless body's inertia is the same about
+  every point), the point of that body at the hub axis is pinned to the
+  ground by ``ObjectJointRevolute2D``, and the torque acts on the root node
+  through ``LoadTorqueVector`` with a ``loadVectorUserFunction``.
+* Initial state: the straight, undeformed beam at rest relative to the hub
+  (nodal positions and velocities of a rigid rotation by the initial angle
+  and speed), as in :func:`samtb.simulate_model`.
+
+Time integration
+----------------
+Exudyn's implicit generalised-α method (Chung & Hulbert 1993, *J. Appl. Mech.*
+60; Arnold & Brüls 2007, *Multibody Syst. Dyn.* 18, for the index-3
+constrained form), fixed step ``step`` (Exudyn halves it only if Newton
+fails), spectral radius at infinity :math:`\rho_\infty = 0.9` (a little
+numerical dissipation of the 10⁵ rad/s axial and shear element modes,
+negligible at the bending frequencies, :math:`\omega h \lesssim 0.1`),
+sparse LU (``EigenSparse``), modified Newton with one Jacobian per step
+(the overall rotation turns the tangent stiffness; this halves the
+iterations). Newton's test uses the *increment* (``residualMode = 1``,
+relative and absolute tolerance ``1e-10``): the default residual test cannot
+reach its relative tolerance of 1e-8 when the axial stiffness makes the
+round-off of the elastic forces larger than that, and Exudyn then keeps
+halving the step (measured: 14x the steps and 30x the time, same answer).
+Initial accelerations are solved for from the equations of motion; without
+rotary inertia the rotation coordinates carry no mass, Exudyn cannot, and
+zero initial accelerations are used: exact for a start from rest with zero
+hub acceleration (:class:`~samtb.model.motion.SpinUp`), a small start-up transient
+otherwise. Measured on the Kane beam: space and time errors are both
+:math:`O(h^2)`; 64 elements / 2 ms give v_tip to ~1e-4 of its peak.
+
+Output
+------
+The root node's rotation gives :math:`\theta(t)` (equal to the prescribed
+angle, or the free hub's angle); the tip node's inertial position
+:math:`(X, Y)` is turned back into the floating frame,
+:math:`x = X\cos\theta + Y\sin\theta`, :math:`y = -X\sin\theta + Y\cos\theta`,
+and :math:`u_\mathrm{tip} = x - r_0 - l`, :math:`v_\mathrm{tip} = y`
+(MODEL.md §1; v > 0 in the direction of rotation). Histories are recorded at
+every step and interpolated onto the output times by a cubic spline.
+
+Exudyn is an optional dependency (``pip install samtb[crosscheck]``); it is
+imported only when a history is computed.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from samtb.model.beam import Beam, Hub
+from samtb.solve.integrate import SimulationError
+from samtb.model.motion import FreeHub
+
+__all__ = [
+    "CrosscheckHistory", "RefinementLevel", "RefinementRecord", "exudyn_history", "converged_history",
+    "compare", "output_times", "exudyn_available", "EXUDYN_MISSING",
+]
+
+#: Spectral radius at infinity of the generalised-alpha integrator.
+SPECTRAL_RADIUS = 0.9
+#: Newton increment tolerance (residualMode = 1): metres / radians.
+NEWTON_TOLERANCE = 1e-10
+#: Message used when Exudyn is not installed.
+EXUDYN_MISSING = "the Exudyn cross-check needs the exudyn package: pip install samtb[crosscheck]"
+
+
+def exudyn_available() -> bool:
+    """True when the optional ``exudyn`` package can be imported."""
+    try:
+        import exudyn  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _import_exudyn():
+    try:
+        import exudyn
+        import exudyn.itemInterface as items
+    except ImportError as exc:
+        raise ImportError(EXUDYN_MISSING) from exc
+    return exudyn, items
+
+
+@dataclass(frozen=True, eq=False)
+class CrosscheckHistory:
+    """Histories of one Exudyn run, sampled at the output times.
+
+    ``t`` [s], hub angle ``theta`` [rad] and speed ``theta_dot`` [rad/s], tip
+    deformation in the floating frame ``u_tip``, ``v_tip`` [m]; the discretisation (``elements``, time
+    ``step`` [s], ``rotary_inertia``) and the cost (``wall_time`` [s] of the
+    solver, ``steps`` taken, ``newton_iterations``).
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    u_tip: np.ndarray
+    v_tip: np.ndarray
+    elements: int
+    step: float
+    rotary_inertia: bool
+    wall_time: float
+    steps: int
+    newton_iterations: int
+    metadata: dict = field(default_factory=dict)
+
+
+def output_times(duration: float, output_step: float) -> np.ndarray:
+    """The output grid of :func:`samtb.simulate_model`: multiples of ``output_step``, plus ``duration``."""
+    if not np.isfinite(duration) or duration <= 0:
+        raise ValueError(f"duration must be a finite number > 0, got {duration!r}")
+    if not np.isfinite(output_step) or output_step <= 0:
+        raise ValueError(f"output_step must be a finite number > 0, got {output_step!r}")
+    count = int(np.floor(duration / output_step + 1e-9)) + 1
+    t = np.arange(count) * output_step
+    if t[-1] < duration - 1e-12 * duration:
+        t = np.append(t, duration)
+    return t
+
+
+def _element_properties(beam: Beam, elements: int, points: int = 4):
+    """Element averages of the section properties (Gauss–Legendre, ``points`` per element)."""
+    g, w = np.polynomial.legendre.leggauss(points)
+    edges = np.linspace(0.0, 1.0, elements + 1)
+    xi = edges[:-1, None] + 0.5 * (g[None, :] + 1.0) * np.diff(edges)[:, None]
+    p = beam.properties(xi.ravel())
+    avg = lambda a: 0.5 * (np.asarray(a).reshape(elements, points) @ w)  # noqa: E731
+    return {
+        "mass": avg(p.mass), "axial": avg(p.axial_stiffness), "bending": avg(p.bending_stiffness),
+        "shear": avg(p.shear_stiffness), "rotary": avg(p.rotary_inertia),
+    }
+
+
+def _initial_hub_state(motion):
+    if isinstance(motion, FreeHub):
+        return float(motion.initial_angle), float(motion.initial_speed)
+    theta, theta_dot, _ = motion(0.0)
+    return float(theta), float(theta_dot)
+
+
+def exudyn_history(
+    beam: Beam,
+    hub: Hub,
+    motion,
+    duration: float,
+    output_step: float,
+    *,
+    elements: int = 16,
+    step: float = 1e-3,
+    rotary_inertia: bool = True,
+    t_eval=None,
+) -> CrosscheckHistory:
+    """Simulate ``beam`` on ``hub`` under ``motion`` with Exudyn's geometrically exact 2D beam.
+
+    ``motion`` is a prescribed motion (any callable ``motion(t) -> (theta,
+    theta_dot, theta_ddot)``: :class:`~samtb.model.motion.SpinUp`,
+    :class:`~samtb.model.motion.ConstantSpeed`, :class:`~samtb.model.motion.TabulatedMotion`,
+    :class:`~samtb.model.motion.CallableMotion`) or a :class:`~samtb.model.motion.FreeHub`.
+    Outputs are sampled at ``t_eval`` or, by default, on the grid of
+    :func:`samtb.simulate_model` (:func:`output_times`). The model, its
+    driving and its integrator are described in the module docstring.
+
+    Raises :class:`ImportError` (with an install hint) when exudyn is missing
+    and :class:`samtb.SimulationError` when the integrator fails.
+    """
+    exu, items = _import_exudyn()
+    if int(elements) != elements or elements < 1:
+        raise ValueError(f"elements must be an integer >= 1, got {elements!r}")
+    elements = int(elements)
+    if not np.isfinite(step) or step <= 0:
+        raise ValueError(f"step must be a finite number > 0, got {step!r}")
+    t_out = output_times(duration, output_step) if t_eval is None else np.asarray(t_eval, float)
+    free = isinstance(motion, FreeHub)
+    r0, length = float(hub.radius), float(beam.length)
+    props = _element_properties(beam, elements)
+    theta0, omega0 = _initial_hub_state(motion)
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    x_ref = r0 + np.linspace(0.0, length, elements + 1)
+    c0, s0 = math.cos(theta0), math.sin(theta0)
+    nodes = []
+    for x in x_ref:
+        # straight beam turned rigidly by theta0 and moving with the hub speed omega0: at rest relative to the hub
+        nodes.append(mbs.AddNode(items.NodeRigidBody2D(
+            referenceCoordinates=[float(x), 0.0, 0.0],
+            initialCoordinates=[x * c0 - x, x * s0, theta0],
+            initialVelocities=[-omega0 * x * s0, omega0 * x * c0, omega0],
+        )))
+    h_el = length / elements
+    for e in range(elements):
+        mbs.AddObject(items.ObjectBeamGeometricallyExact2D(
+            nodeNumbers=[nodes[e], nodes[e + 1]], length=h_el,
+            massPerLength=float(props["mass"][e]),
+            crossSectionInertia=float(props["rotary"][e]) if rotary_inertia else 0.0,
+            bendingStiffness=float(props["bending"][e]), axialStiffness=float(props["axial"][e]),
+            shearStiffness=float(props["shear"][e]),
+        ))
+    root = nodes[0]
+    if free:
+        ground = mbs.AddObject(items.ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
+        m_ground = mbs.AddMarker(items.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+        # the hub and the clamped root section are one rigid body; with zero mass its inertia is the same
+        # about every point, so it can sit on the root node while the axis point (-r0, 0) is pinned
+        hub_body = mbs.AddObject(items.ObjectRigidBody2D(nodeNumber=root, mass=0.0,
+                                                         inertia=float(hub.moment_of_inertia)))
+        m_axis = mbs.AddMarker(items.MarkerBodyPosition(bodyNumber=hub_body, localPosition=[-r0, 0.0, 0.0]))
+        mbs.AddObject(items.ObjectJointRevolute2D(markerNumbers=[m_ground, m_axis]))
+        torque = motion.torque
+        m_root = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=root))
+        mbs.AddLoad(items.LoadTorqueVector(
+            markerNumber=m_root, loadVector=[0.0, 0.0, 0.0],
+            loadVectorUserFunction=lambda mbs_, t, load: [0.0, 0.0, float(torque(t))],
+        ))
+    else:
+        n_ground = mbs.AddNode(items.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+        m_ground = mbs.AddMarker(items.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
+        angle = lambda t: float(motion(t)[0])  # noqa: E731
+        offsets = (
+            lambda mbs_, t, item, offset: r0 * (math.cos(angle(t)) - 1.0),
+            lambda mbs_, t, item, offset: r0 * math.sin(angle(t)),
+            lambda mbs_, t, item, offset: angle(t),
+        )
+        for k, uf in enumerate(offsets):
+            m_k = mbs.AddMarker(items.MarkerNodeCoordinate(nodeNumber=root, coordinate=k))
+            mbs.AddObject(items.ObjectConnectorCoordinate(markerNumbers=[m_ground, m_k], offsetUserFunction=uf))
+    s_tip = mbs.AddSensor(items.SensorNode(nodeNumber=nodes[-1], storeInternal=True,
+                                           outputVariableType=exu.OutputVariableType.Position))
+    s_root = mbs.AddSensor(items.SensorNode(nodeNumber=root, storeInternal=True,
+                                            outputVariableType=exu.OutputVariableType.Coordinates))
+    s_rate = mbs.AddSensor(items.SensorNode(nodeNumber=root, storeInternal=True,
+                                            outputVariableType=exu.OutputVariableType.Coordinates_t))
+    mbs.Assemble()
+
+    t_end = float(t_out[-1])
+    n_steps = max(1, int(math.ceil(t_end / step - 1e-9)))
+    ss = exu.SimulationSettings()
+    ti = ss.timeIntegration
+    ti.solverType = exu.DynamicSolverType.GeneralizedAlpha
+    ti.endTime = t_end
+    ti.numberOfSteps = n_steps
+    ti.verboseMode = 0
+    ti.generalizedAlpha.spectralRadius = SPECTRAL_RADIUS
+    # without rotary inertia the rotation coordinates carry no mass and Exudyn cannot solve for the
+    # initial accelerations (it warns and uses zero); zero is exact for a start from rest with zero hub acceleration
+    ti.generalizedAlpha.computeInitialAccelerations = bool(rotary_inertia)
+    ti.newton.residualMode = 1
+    ti.newton.relativeTolerance = NEWTON_TOLERANCE
+    ti.newton.absoluteTolerance = NEWTON_TOLERANCE
+    ti.newton.useModifiedNewton = True
+    ti.newton.modifiedNewtonJacUpdatePerStep = True     # why: module docstring, "Time integration"
+    ti.adaptiveStep = True          # only reduces the step when Newton fails (recorded in `steps`)
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 0.0   # every step; interpolated onto t_out below
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ss.show.statistics = False
+
+    start = _time.perf_counter()
+    try:
+        ok = mbs.SolveDynamic(ss, storeSolver=True)
+    except Exception as exc:  # Exudyn raises RuntimeError/ValueError from C++ on solver failure
+        raise SimulationError(f"exudyn: the time integration failed ({exc})", float("nan"), None) from None
+    wall = _time.perf_counter() - start
+    if not ok:
+        raise SimulationError("exudyn: the time integration failed", float("nan"), None)
+    solver = mbs.sys.get("dynamicSolver")
+    newton = int(getattr(solver.it, "newtonStepsCount", 0)) if solver is not None else 0
+
+    tip = np.asarray(mbs.GetSensorStoredData(s_tip))
+    rot = np.asarray(mbs.GetSensorStoredData(s_root))
+    rate = np.asarray(mbs.GetSensorStoredData(s_rate))
+    t_rec = tip[:, 0]
+    keep = np.concatenate([[True], np.diff(t_rec) > 1e-12 * max(1.0, t_end)])
+    t_rec, tip, rot, rate = t_rec[keep], tip[keep], rot[keep], rate[keep]
+    steps = t_rec.size - 1      # one record per accepted step, plus the initial state
+    if t_rec[-1] < t_end - 1e-9 * max(1.0, t_end):
+        raise SimulationError(f"exudyn: the integration stopped at t = {t_rec[-1]:.6g} s", float(t_rec[-1]), None)
+    theta = rot[:, 3]
+    c, s = np.cos(theta), np.sin(theta)
+    x_f = c * tip[:, 1] + s * tip[:, 2]
+    y_f = -s * tip[:, 1] + c * tip[:, 2]
+    sample = lambda a: CubicSpline(t_rec, a)(t_out)  # noqa: E731
+    return CrosscheckHistory(
+        t=t_out, theta=sample(theta), theta_dot=sample(rate[:, 3]), u_tip=sample(x_f - r0 - length), v_tip=sample(y_f),
+        elements=elements, step=float(t_end / n_steps), rotary_inertia=bool(rotary_inertia),
+        wall_time=wall, steps=steps, newton_iterations=newton,
+        metadata={"exudyn": str(getattr(exu, "__version__", "unknown")),
+                  "spectral_radius": SPECTRAL_RADIUS, "newton_tolerance": NEWTON_TOLERANCE},
+    )
+
+
+def compare(t_a, v_a, t_b, v_b) -> dict:
+    """Difference of two histories on the times of ``a`` that ``b`` covers (``b`` interpolated linearly).
+
+    Returns ``max_abs`` = max |a - b|, ``rms`` (root mean square of a - b),
+    ``max_ref`` = max |a| (``a`` is the reference) and ``rel_max`` = max_abs / max_ref.
+    """
+    t_a, v_a = np.asarray(t_a, float), np.asarray(v_a, float)
+    t_b, v_b = np.asarray(t_b, float), np.asarray(v_b, float)
+    if t_a.shape != v_a.shape or t_b.shape != v_b.shape or t_a.ndim != 1 or t_b.ndim != 1:
+        raise ValueError("compare needs two 1-D histories (t, v) of matching lengths")
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(t_b))))
+    inside = (t_a >= t_b[0] - tol) & (t_a <= t_b[-1] + tol)
+    if not np.any(inside):
+        raise ValueError("the two histories share no time interval")
+    diff = v_a[inside] - np.interp(t_a[inside], t_b, v_b)
+    max_abs = float(np.max(np.abs(diff)))
+    max_ref = float(np.max(np.abs(v_a[inside])))
+    return {
+        "max_abs": max_abs,
+        "rms": float(np.sqrt(np.mean(diff * diff))),
+        "max_ref": max_ref,
+        "rel_max": max_abs / max_ref if max_ref > 0 else math.inf,
+    }
+
+
+@dataclass(frozen=True)
+class RefinementLevel:
+    """One level of :func:`converged_history`: its discretisation, cost and change from the previous level.
+
+    ``change`` = max |v_tip - v_tip(previous)| [m] and ``relative_change`` = change / max |v_tip|
+    (NaN on the first level); ``u_change`` the same for u_tip.
+    """
+
+    elements: int
+    step: float
+    wall_time: float
+    max_v: float
+    change: float
+    relative_change: float
+    u_change: float
+
+
+@dataclass(frozen=True)
+class RefinementRecord:
+    """The refinement sequence of :func:`converged_history` and whether it met ``tolerance``."""
+
+    levels: tuple[RefinementLevel, ...]
+    tolerance: float
+    converged: bool
+
+    def table(self) -> str:
+        """The record as aligned text, one level per line."""
+        lines = [f"{'elements':>8} {'step [s]':>10} {'max|v| [m]':>12} {'max|dv| [m]':>12} {'rel':>10} {'wall [s]':>8}"]
+        for lv in self.levels:
+            lines.append(f"{lv.elements:8d} {lv.step:10.3g} {lv.max_v:12.6g} {lv.change:12.3g} "
+                         f"{lv.relative_change:10.3g} {lv.wall_time:8.2f}")
+        return "\n".join(lines)
+
+
+def converged_history(
+    beam: Beam,
+    hub: Hub,
+    motion,
+    duration: float,
+    output_step: float,
+    *,
+    elements: int = 16,
+    step: float = 4e-3,
+    tolerance: float = 1e-4,
+    max_levels: int = 5,
+    rotary_inertia: bool = True,
+) -> tuple[CrosscheckHistory, RefinementRecord]:
+    """Refine the Exudyn model until its tip deflection has converged.
+
+    Starting from (``elements``, ``step``), every level doubles the elements
+    and halves the time step (space and time errors are both :math:`O(h^2)`,
+    so each level cuts the error about fourfold) until the largest change of
+    ``v_tip`` between two levels is at most ``tolerance`` * max |v_tip|, or
+    ``max_levels`` runs have been made. With :math:`O(h^2)` convergence the
+    remaining error of the finest level is about a third of the last change.
+
+    Returns the finest history and the :class:`RefinementRecord`
+    (``converged`` is False when ``max_levels`` ran out first).
+    """
+    if not (0 < tolerance < 1):
+        raise ValueError(f"tolerance must lie in (0, 1), got {tolerance!r}")
+    if int(max_levels) != max_levels or max_levels < 2:
+        raise ValueError(f"max_levels must be an integer >= 2, got {max_levels!r}")
+    levels = []
+    previous = None
+    converged = False
+    ne, dt = int(elements), float(step)
+    for _ in range(int(max_levels)):
+        hist = exudyn_history(beam, hub, motion, duration, output_step, elements=ne, step=dt,
+                              rotary_inertia=rotary_inertia)
+        max_v = float(np.max(np.abs(hist.v_tip)))
+        if previous is None:
+            change = rel = u_change = math.nan
+        else:
+            change = float(np.max(np.abs(hist.v_tip - previous.v_tip)))
+            u_change = float(np.max(np.abs(hist.u_tip - previous.u_tip)))
+            rel = change / max_v if max_v > 0 else math.inf
+        levels.append(RefinementLevel(ne, hist.step, hist.wall_time, max_v, change, rel, u_change))
+        previous = hist
+        if rel <= tolerance:
+            converged = True
+            break
+        ne, dt = 2 * ne, 0.5 * dt
+    return previous, RefinementRecord(tuple(levels), float(tolerance), converged)

@@ -1,0 +1,28 @@
+"""Command-line interface: the ``samtb`` group and its commands, one module each.
+
+The commands are registered here, statically; a command that needs an optional
+package (Exudyn, Dask) imports it when it runs and says how to install it.
+Only this layer turns library errors (:class:`samtb.common.errors.CaseError`,
+which names case keys) into flag names and exit codes (:mod:`samtb.cli.common`).
+"""
+
+from __future__ import annotations
+
+import click
+
+from samtb import __version__
+from samtb.cli.common import EXIT_FAILED, EXIT_INPUT, Progress, check_output_path, fail, guarded  # noqa: F401
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="samtb")
+def main():
+    """samtb: rigid-flexible dynamics of a rotating hub with an FGM tapered Timoshenko beam."""
+
+
+
+from samtb.cli import animate, crosscheck, reproduce, simulate, sweep, vibration  # noqa: E402  (after main)
+
+main.add_command(simulate.simulate)
+for _module in (vibration, sweep, reproduce, crosscheck, animate):
+    _module.register(main)

@@ -1,0 +1,110 @@
+"""``samtb reproduce``: recompute the paper's tables and figures and say which claims hold.
+
+``samtb reproduce table1|table2|table3|tables -o DIR`` writes ``DIR/tableN.csv``
+(the case parameters, ``paper``, ``samtb``, ``rel_diff``) and ``DIR/tableN.md``
+(which interpretation reproduces the table, which cells are wrong, with the
+evidence): :mod:`samtb.reproduce.tables`.
+
+``samtb reproduce fig3|fig5|fig6|fig7|fig8|fig9|figures|all -o DIR`` runs the
+figure studies of :mod:`samtb.reproduce` and writes, per figure, ``figN.png``,
+``figN.csv`` (every curve), ``figN_summary.csv``, ``figN.md`` and
+``figN_claims.json`` (:mod:`samtb.reproduce.report`). ``all`` is the tables and every
+figure. After any target, ``DIR/report.md`` is re-assembled from every section
+present in ``DIR``, ending with a note that lists each claim and its verdict.
+``--quick`` runs a coarse version (for CI): output every 0.2 s, no
+mode-convergence scans, sensitivity runs or Exudyn cross-checks.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from samtb.cli.common import guarded
+
+TABLE_TARGETS = ("table1", "table2", "table3")
+FIGURE_TARGETS = ("fig3", "fig5", "fig6", "fig7", "fig8", "fig9")
+TARGETS = TABLE_TARGETS + ("tables",) + FIGURE_TARGETS + ("figures", "all")
+
+
+def _output_dir(path: Path) -> Path:
+    import os
+
+    from samtb.io.case import CaseError
+
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise CaseError("-o/--output", str(path), "is not a directory")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not path.exists():
+        if not parent.is_dir():
+            raise CaseError("-o/--output", str(path), f"directory {str(parent)!r} does not exist")
+        try:
+            path.mkdir()
+        except OSError as exc:
+            raise CaseError("-o/--output", str(path), f"cannot be created ({exc.strerror})") from None
+    if not os.access(path, os.W_OK):
+        raise CaseError("-o/--output", str(path), "is not writable")
+    return path
+
+
+def expand(target: str) -> tuple[list[str], list[str]]:
+    """(tables, figures) that ``target`` stands for."""
+    tables = list(TABLE_TARGETS) if target in ("tables", "all") else ([target] if target in TABLE_TARGETS else [])
+    figures = list(FIGURE_TARGETS) if target in ("figures", "all") else ([target] if target in FIGURE_TARGETS else [])
+    return tables, figures
+
+
+def register(main: click.Group) -> None:
+    @main.command()
+    @click.argument("target", type=click.Choice(TARGETS))
+    @click.option("-o", "--output", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+                  show_default=True, help="Directory for the results (created if its parent exists).")
+    @click.option("--quick", is_flag=True,
+                  help="Coarse run for CI: output every 0.2 s, no convergence scans, sensitivity runs or Exudyn.")
+    @click.option("--no-crosscheck", is_flag=True, help="Skip the Exudyn cross-checks of Figs. 3, 5 and 9.")
+    @click.option("--output-step", type=click.FloatRange(min=1e-4, max=5.0), default=None,
+                  help="Sampling of the histories [s] (default 0.05, or 0.2 with --quick).")
+    @click.option("-q", "--quiet", is_flag=True, help="No summary and no progress lines.")
+    @guarded
+    def reproduce(target, output, quick, no_crosscheck, output_step, quiet):
+        """Reproduce the paper's tables and figures (TARGET: table1..3, tables, fig3, fig5..fig9, figures, all).
+
+        Writes CSV, PNG and markdown per table/figure into OUTPUT and (re)assembles OUTPUT/report.md,
+        whose closing note lists every claim of the paper with our verdict and the measured numbers.
+        """
+        from samtb.reproduce.report import assemble_report, write_study, write_table_claims
+        from samtb.reproduce import FIGURES, StudyOptions
+        from samtb.reproduce.tables import TABLES, write_table
+
+        directory = _output_dir(output)
+        tables, figures = expand(target)
+        start = time.perf_counter()
+        say = (lambda text: None) if quiet else (lambda text: click.echo(f"  {text}", err=True))
+        for name in tables:
+            t = TABLES[name]()
+            csv, md = write_table(t, directory)
+            write_table_claims(t, directory)
+            if not quiet:
+                rel = [abs(r["rel_diff"]) for r in t.rows]
+                click.echo(f"{name}  {len(t.rows)} rows, median |rel_diff| {sorted(rel)[len(rel) // 2]:.2e}: "
+                           f"wrote {csv}, {md}")
+        options = StudyOptions(quick=quick, crosscheck=not no_crosscheck, output_step=output_step)
+        for name in figures:
+            if not quiet:
+                click.echo(f"{name}: running{' (quick)' if quick else ''} ...", err=True)
+            study = FIGURES[name](options, progress=say)
+            paths = write_study(study, directory)
+            if not quiet:
+                verdicts = ", ".join(c.verdict for c in study.claims)
+                click.echo(f"{name}  {len(study.curves)} curves in {study.wall_time:.0f} s; claims: {verdicts}; "
+                           f"wrote {paths['png']}, {paths['csv']}, {paths['md']}")
+        wall = time.perf_counter() - start
+        command = (f"samtb reproduce {target} -o {output}" + (" --quick" if quick else "")
+                   + (" --no-crosscheck" if no_crosscheck else "")
+                   + (f" --output-step {output_step:g}" if output_step else ""))
+        report = assemble_report(directory, command=command, wall_time=wall)
+        if not quiet:
+            click.echo(f"report  {report} ({wall:.0f} s)")

@@ -1,0 +1,198 @@
+"""``samtb sweep`` (parameter studies on Dask) and ``samtb plot`` (a metric of a study against an axis).
+
+Registered by :mod:`samtb.cli`. Bad input is one line on stderr naming the
+key and exit status 2; a sweep that lost runs to the infrastructure (a worker
+that died too often, a lost scheduler) writes what it has, says so and exits
+with 3 -- re-running the same command computes only what is missing.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import click
+
+from samtb.cli.common import EXIT_FAILED, Progress, check_output_path, fail, guarded
+
+EXIT_INTERRUPTED = 130
+
+
+def register(main):
+    main.add_command(sweep)
+    main.add_command(plot)
+
+
+def _default_workers() -> int:
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(os.cpu_count() or 1, 1)
+
+
+def _format_eta(seconds) -> str:
+    if seconds is None:
+        return "--:--"
+    seconds = int(round(seconds))
+    h, rem = divmod(seconds, 3600)
+    m, s = divmod(rem, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
+
+
+class SweepProgress(Progress):
+    """Progress of a sweep on stderr: a bar on a terminal, one line per run with ``--progress``."""
+
+    def __init__(self, label: str = "cases", lines: bool = False):
+        super().__init__(1.0, label)
+        self.lines = lines
+        self.enabled = self.enabled or lines
+
+    def __call__(self, outcome):
+        if not self.enabled or outcome.pending == 0:
+            return
+        done, total = outcome.done, outcome.pending
+        if self.lines:
+            if done == self.last:
+                return
+            self.last = done
+            click.echo(f"  {done}/{total} {self.label} done, {outcome.failed} failed, {len(outcome.lost)} lost, "
+                       f"ETA {_format_eta(outcome.eta())}", err=True)
+            return
+        width = 24
+        filled = int(width * done / total) if total else width
+        bar = "#" * filled + "-" * (width - filled)
+        lost = f", {len(outcome.lost)} lost" if outcome.lost else ""
+        click.echo(f"\r  [{bar}] {done}/{total} {self.label} done, {outcome.failed} failed{lost}, "
+                   f"ETA {_format_eta(outcome.eta())}  ", err=True, nl=False)
+        self.last = done
+
+    def close(self):
+        if self.enabled and not self.lines and self.last >= 0:
+            click.echo("", err=True)
+
+
+def _scheduler_address(address: str) -> str:
+    from samtb.io.case import CaseError
+
+    address = address.strip()
+    if not address:
+        raise CaseError("--scheduler", address, "must be an address such as tcp://HOST:8786")
+    return address if "://" in address else f"tcp://{address}"
+
+
+@click.command()
+@click.argument("study_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="The study Dataset (.nc; default: STUDY.nc in the working directory).")
+@click.option("--workers", type=int, default=None,
+              help="Local worker processes (default: one per core; 1 runs in this process).")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
+              help="Run on the running Dask cluster of this scheduler instead of local processes.")
+@click.option("--store", "store_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Per-case result store (default: OUTPUT.store beside the output).")
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Per-case summary CSV (default: OUTPUT with .csv).")
+@click.option("--retry-failed", is_flag=True, help="Compute again the cases whose run failed (not invalid ones).")
+@click.option("--dry-run", is_flag=True, help="Validate the study, count stored and missing cases, run nothing.")
+@click.option("--progress", "progress_lines", is_flag=True,
+              help="One progress line per finished case on stderr (the default is a bar on a terminal only).")
+@click.option("-q", "--quiet", is_flag=True, help="No summary.")
+@guarded
+def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler: str | None, store_dir: Path | None,
+          csv_path: Path | None, retry_failed: bool, dry_run: bool, progress_lines: bool, quiet: bool):
+    """Run the parameter study STUDY_FILE (TOML): every case of its axes, in parallel, resumable.
+
+    Each finished case is stored as it completes (keyed by the SHA-256 of its full
+    configuration); re-running the same command skips them. The result is one
+    NetCDF Dataset with the study axes as dimensions, and a per-case summary CSV.
+    """
+    from samtb.io.case import CaseError
+    from samtb.sweep.store import CaseStore
+    from samtb.sweep.study import assemble, default_store, execute, load_study, write_dataset, write_summary_csv
+
+    study = load_study(study_file)
+    output = check_output_path(output or Path(f"{study_file.stem}.nc"), suffixes=(".nc",))
+    csv_path = check_output_path(csv_path or output.with_suffix(".csv"), "--csv", suffixes=(".csv",))
+    if workers is not None and scheduler is not None:
+        raise CaseError("--scheduler", scheduler, "cannot be combined with --workers (the cluster has its workers)")
+    if workers is not None and workers < 1:
+        raise CaseError("--workers", workers, "must be >= 1")
+    if scheduler is not None:
+        scheduler = _scheduler_address(scheduler)
+    store_dir = Path(store_dir) if store_dir is not None else default_store(output)
+    if store_dir.exists() and not store_dir.is_dir():
+        raise CaseError("--store", str(store_dir), "exists and is not a directory")
+    if not store_dir.exists() and not store_dir.parent.is_dir():
+        raise CaseError("--store", str(store_dir), f"directory {str(store_dir.parent)!r} does not exist")
+
+    plan = study.plan()
+    label = "cases" if len(study.analyses) == 1 else "runs"
+    if dry_run:
+        store = CaseStore(store_dir, create=False)
+        present = store.keys()
+        stored = sum(1 for r in plan.runs if r.hash in present)
+        click.echo(f"study           {study.name}: {study.describe()} ({', '.join(study.analyses)})")
+        click.echo(f"{label:<16}{len(plan.runs)} distinct: {stored} stored in {store_dir}, {len(plan.runs) - stored} to run, "
+                   f"{len(plan.invalid)} invalid")
+        for c in plan.invalid[:5]:
+            click.echo(f"invalid         {c.name}: {c.error}")
+        return
+
+    store = CaseStore(store_dir)
+    bar = SweepProgress(label, lines=progress_lines)
+    started = time.perf_counter()
+    try:
+        outcome = execute(plan, store, workers=workers if workers is not None else _default_workers(),
+                          scheduler=scheduler, retry_failed=retry_failed, progress=bar)
+    except KeyboardInterrupt:
+        bar.close()
+        fail(f"interrupted: the finished cases are stored in {store_dir}; re-run the same command to go on",
+             EXIT_INTERRUPTED)
+    bar.close()
+    ds = assemble(plan, store)
+    write_dataset(ds, output)
+    write_summary_csv(ds, csv_path)
+    elapsed = time.perf_counter() - started
+    if not quiet:
+        n_failed = int(ds.attrs["cases_failed"])
+        click.echo(f"study           {study.name}: {study.describe()} ({', '.join(study.analyses)})")
+        click.echo(f"{label:<16}{outcome.total} distinct: {outcome.reused} reused from {store_dir}, "
+                   f"{outcome.computed} computed, {outcome.invalid} invalid recorded, {len(outcome.lost)} lost")
+        rate = f", {outcome.computed / outcome.wall_time:.3g} {label}/s" if outcome.computed and outcome.wall_time > 0 else ""
+        click.echo(f"executor        {outcome.executor}: {outcome.wall_time:.2f} s{rate} (total {elapsed:.2f} s)")
+        failed_cases = [c for c in plan.cases if str(ds["status"].values[c.index]) == "failed"]
+        for c in failed_cases[:5]:
+            click.echo(f"failed          {c.name}: {ds['error'].values[c.index]}")
+        if len(failed_cases) > 5:
+            click.echo(f"failed          ... {len(failed_cases) - 5} more (see {csv_path})")
+        click.echo(f"result          {int(ds.attrs['cases_ok'])} ok, {n_failed} failed, "
+                   f"{int(ds.attrs['cases_missing'])} missing of {ds.attrs['cases']} cases")
+        click.echo(f"wrote           {output}, {csv_path}")
+    if outcome.lost:
+        _, message = outcome.lost[0]
+        fail(f"{len(outcome.lost)} {label} lost to the cluster (first: {message}); "
+             f"re-run the same command to compute them", EXIT_FAILED)
+
+
+@click.command()
+@click.argument("dataset", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--metric", "metric_name", default="max_v_tip", show_default=True,
+              help="max_VAR (max over t of |VAR|), t_max_VAR, final_VAR, frequency_K, or a per-case variable.")
+@click.option("--x", "x_name", required=True, help="Study axis (dimension name, e.g. index) on the horizontal axis.")
+@click.option("--hue", default=None, help="Study axis drawn as one line per value.")
+@click.option("--sel", multiple=True, metavar="AXIS=VALUE", help="Fix another study axis (repeatable).")
+@click.option("--speed", type=float, default=None, help="Speed [rad/s] of a frequency_K metric (default: the first).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Figure (.png, .pdf or .svg; default: DATASET_METRIC.png).")
+@guarded
+def plot(dataset: Path, metric_name: str, x_name: str, hue: str | None, sel: tuple, speed: float | None,
+         output: Path | None):
+    """Plot a per-case metric of the study DATASET (written by samtb sweep) against one of its axes."""
+    from samtb.sweep.study import open_study, plot_study
+
+    ds = open_study(dataset)
+    output = check_output_path(output or dataset.with_name(f"{dataset.stem}_{metric_name}.png"),
+                               suffixes=(".png", ".pdf", ".svg"))
+    plot_study(ds, metric_name, x_name, output, hue=hue, sel=sel, speed=speed)
+    click.echo(f"wrote           {output}")

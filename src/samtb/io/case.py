@@ -1,0 +1,368 @@
+"""Case files: TOML data, validated, turned into the immutable objects of the library.
+
+A case file is data, never code: it is parsed with :mod:`tomllib` and checked
+by pydantic models that forbid unknown keys, demand the right types (no silent
+string-to-number or float-to-int conversion) and finite, physically admissible
+numbers. Every failure becomes a :class:`CaseError` whose one-line message
+names the offending key and value, e.g.::
+
+    beam.length = -8.0: must be > 0
+
+Schema (SI units; see README and ``examples/``)::
+
+    [hub]        radius, moment_of_inertia
+    [beam]       length, area, second_moment, depth_ratio, width_ratio, shear_factor
+    [material]   density, youngs_modulus, poisson_ratio[, shear_modulus]
+                 | kind = "power-law", index, root = {...}, tip = {...}
+                 | kind = "polynomial", density, youngs_modulus, density_coefficients,
+                   modulus_coefficients, poisson_ratio
+    [model]      theory, modes, basis, rotary_inertia, elements, points, root_grading
+    [motion]     kind = "spin-up" (omega, ramp_time) | "constant" (omega)
+                 | "table" (time, angle) | "free" (torque, initial_speed, initial_angle)
+    [simulation] duration, output_step, rtol, atol_slope, atol_strain, method, engine, max_step
+    [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
+    [vibration]  speeds (rad/s) for the frequency analysis of a dimensional case
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from samtb.common.errors import MISSING, CaseError
+
+from samtb.model.beam import Beam, Hub
+from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
+from samtb.model.equations import ModelOptions
+from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
+from samtb.solve.integrate import Tolerances
+from samtb.model.sections import TaperedSection
+
+__all__ = ["CaseError", "MISSING", "Case", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
+
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+
+
+_MISSING = MISSING   # the private name older modules used
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+
+class HubIn(_Strict):
+    radius: NonNegative = 0.0
+    moment_of_inertia: NonNegative = 0.0
+
+
+class BeamIn(_Strict):
+    length: Positive
+    area: Positive
+    second_moment: Positive
+    depth_ratio: Positive = 1.0
+    width_ratio: Positive = 1.0
+    shear_factor: Positive = 5.0 / 6.0
+
+
+class PhaseIn(_Strict):
+    density: Positive
+    youngs_modulus: Positive
+    poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] = 0.3
+    shear_modulus: Optional[Positive] = None
+
+
+class HomogeneousIn(PhaseIn):
+    kind: Literal["homogeneous"] = "homogeneous"
+
+
+class PowerLawIn(_Strict):
+    kind: Literal["power-law"]
+    index: NonNegative
+    root: PhaseIn
+    tip: PhaseIn
+
+
+class PolynomialIn(_Strict):
+    kind: Literal["polynomial"]
+    density: Positive = 1.0
+    youngs_modulus: Positive = 1.0
+    density_coefficients: list[float]
+    modulus_coefficients: list[float]
+    poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] = 0.3
+
+
+class ModelIn(_Strict):
+    theory: Literal["timoshenko", "euler-bernoulli", "hybrid", "linear"] = "timoshenko"
+    modes: Annotated[int, Field(ge=1, le=40)] = 5
+    basis: Literal["default", "paper"] = "default"
+    rotary_inertia: bool = False
+    elements: Annotated[int, Field(ge=1, le=64)] = 4
+    points: Optional[Annotated[int, Field(ge=2, le=40)]] = None
+    root_grading: Positive = 1.0
+
+
+class SpinUpIn(_Strict):
+    kind: Literal["spin-up"]
+    omega: float
+    ramp_time: Positive
+
+
+class ConstantIn(_Strict):
+    kind: Literal["constant"]
+    omega: float
+    angle: float = 0.0
+    start: Literal["steady", "rest"] = "steady"
+
+
+class TableIn(_Strict):
+    kind: Literal["table"]
+    time: list[float]
+    angle: list[float]
+
+
+class PulseIn(_Strict):
+    kind: Literal["pulse"]
+    amplitude: float
+    duration: Positive
+
+
+class TorqueTableIn(_Strict):
+    time: list[float]
+    value: list[float]
+
+
+class FreeIn(_Strict):
+    kind: Literal["free"]
+    # a number, or a table parsed in _motion as PulseIn (it has ``kind``) or TorqueTableIn: validating
+    # the union here would report the other member's errors (``kind`` "unknown" for a bad pulse)
+    torque: Union[float, dict[str, Any]] = 0.0
+    initial_speed: float = 0.0
+    initial_angle: float = 0.0
+
+
+class SimulationIn(_Strict):
+    duration: Positive
+    output_step: Positive
+    rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-6
+    atol_slope: Optional[Positive] = None
+    atol_strain: Optional[Positive] = None
+    method: Literal["Radau", "BDF"] = "Radau"
+    engine: Literal["auto", "compiled", "scipy"] = "auto"
+    max_step: Optional[Positive] = None
+
+
+class DimensionlessIn(_Strict):
+    mass: list[float] = [1.0]
+    stiffness: list[float] = [1.0]
+    hub_radius: NonNegative = 0.0
+    speeds: list[Annotated[float, Field(ge=0)]] = [0.0]
+    depth_ratio: Positive = 1.0
+    width_ratio: Positive = 1.0
+    slenderness: Optional[Positive] = None
+    modulus_ratio: Optional[Positive] = None
+    rotary_inertia: bool = False
+
+
+class VibrationIn(_Strict):
+    speeds: list[Annotated[float, Field(ge=0)]] = [0.0]
+
+
+_MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "table": TableIn, "free": FreeIn}
+_MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
+_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration")
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """Time span [s], output step [s], tolerances and method of a simulation."""
+
+    duration: float
+    output_step: float
+    tolerances: Tolerances = Tolerances()
+    method: str = "Radau"
+    max_step: float = math.inf
+    engine: str = "auto"
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case: the objects the library works with, and the raw data they came from."""
+
+    name: str
+    hub: Hub
+    beam: Beam | None
+    options: ModelOptions
+    motion: Any = None
+    simulation: SimulationSettings | None = None
+    dimensionless: DimensionlessIn | None = None
+    vibration: VibrationIn | None = None
+    data: dict = field(default_factory=dict, repr=False)
+
+
+def _fmt_loc(prefix: str, loc) -> str:
+    parts = [prefix] if prefix else []
+    for p in loc:
+        if isinstance(p, int):
+            parts[-1] = f"{parts[-1]}[{p}]" if parts else f"[{p}]"
+        elif p in ("float", "int", "str", "bool", "list[float]", "dict[str,any]") or "In" in str(p) and str(p)[0].isupper():
+            continue   # pydantic's union-member labels carry no information for the user
+        else:
+            parts.append(str(p))
+    return ".".join(parts)
+
+
+def _reason(err: dict) -> str:
+    kind = err["type"]
+    ctx = err.get("ctx") or {}
+    if kind == "extra_forbidden":
+        return "unknown key (a typo?)"
+    if kind == "missing":
+        return "required key is missing"
+    if kind == "finite_number":
+        return "must be a finite number"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[kind]
+        return f"must be {op} {ctx.get(next(iter(ctx)))}" if ctx else err["msg"]
+    if kind == "literal_error":
+        return f"must be one of {ctx.get('expected', '')}"
+    return err["msg"][0].lower() + err["msg"][1:]
+
+
+def _parse(schema: type[_Strict], data: Any, prefix: str):
+    if not isinstance(data, dict):
+        raise CaseError(prefix, data, "must be a table")
+    try:
+        return schema.model_validate(data)
+    except ValidationError as exc:
+        err = min(exc.errors(), key=lambda e: (e["type"] != "extra_forbidden", len(e["loc"])))
+        value = err.get("input", _MISSING) if err["type"] != "missing" else _MISSING
+        return_key = _fmt_loc(prefix, err["loc"])
+        raise CaseError(return_key, value, _reason(err)) from None
+
+
+def _dispatch(table: dict, options: dict, prefix: str, default: str | None):
+    if not isinstance(table, dict):
+        raise CaseError(prefix, table, "must be a table")
+    kind = table.get("kind", default)
+    if kind not in options:
+        raise CaseError(f"{prefix}.kind", table.get("kind", _MISSING), f"must be one of {tuple(options)}")
+    data = dict(table)
+    if kind == "homogeneous":
+        data.pop("kind", None)
+        return _parse(PhaseIn, data, prefix), kind
+    return _parse(options[kind], data, prefix), kind
+
+
+def _phase(p: PhaseIn) -> Homogeneous:
+    return Homogeneous(p.density, p.youngs_modulus, p.poisson_ratio, p.shear_modulus)
+
+
+def _material(table: dict):
+    m, kind = _dispatch(table, _MATERIALS, "material", "homogeneous")
+    if kind == "homogeneous":
+        return _phase(m)
+    if kind == "power-law":
+        return PowerLaw(_phase(m.root), _phase(m.tip), m.index)
+    if not m.density_coefficients or not m.modulus_coefficients:
+        raise CaseError("material.density_coefficients", m.density_coefficients, "needs at least one coefficient")
+    return Polynomial(tuple(m.density_coefficients), tuple(m.modulus_coefficients), m.density, m.youngs_modulus,
+                      2.0 * (1.0 + m.poisson_ratio))
+
+
+def _motion(table: dict):
+    m, kind = _dispatch(table, _MOTIONS, "motion", None)
+    if kind == "spin-up":
+        return SpinUp(m.omega, m.ramp_time)
+    if kind == "constant":
+        return ConstantSpeed(m.omega, m.angle, m.start == "steady")
+    if kind == "table":
+        try:
+            return TabulatedMotion(tuple(m.time), tuple(m.angle))
+        except ValueError as exc:
+            raise CaseError("motion.time", m.time, str(exc)) from None
+    kw = dict(initial_speed=m.initial_speed, initial_angle=m.initial_angle)
+    if isinstance(m.torque, float):
+        return FreeHub.constant(m.torque, **kw)
+    torque = _parse(PulseIn if "kind" in m.torque else TorqueTableIn, m.torque, "motion.torque")
+    if isinstance(torque, PulseIn):
+        return FreeHub.pulse(torque.amplitude, torque.duration, **kw)
+    try:
+        return FreeHub.table(torque.time, torque.value, **kw)
+    except ValueError as exc:
+        raise CaseError("motion.torque.time", torque.time, str(exc)) from None
+
+
+def case_from_dict(data: dict, name: str = "case") -> Case:
+    """Validate a case given as nested dictionaries (the parsed TOML)."""
+    if not isinstance(data, dict):
+        raise CaseError("", data, "a case must be a table of tables")
+    for key in data:
+        if key not in _TABLES:
+            raise CaseError(key, data[key], f"unknown table (expected one of {_TABLES})")
+    hub_in = _parse(HubIn, data.get("hub", {}), "hub")
+    hub = Hub(hub_in.radius, hub_in.moment_of_inertia)
+    model_in = _parse(ModelIn, data.get("model", {}), "model")
+    options = ModelOptions(
+        theory=model_in.theory, modes=model_in.modes, basis=model_in.basis,
+        rotary_inertia=model_in.rotary_inertia, elements=model_in.elements,
+        points=model_in.points, root_grading=model_in.root_grading,
+    )
+    dimensionless = _parse(DimensionlessIn, data["dimensionless"], "dimensionless") if "dimensionless" in data else None
+    vibration = _parse(VibrationIn, data["vibration"], "vibration") if "vibration" in data else None
+    beam = motion = sim = None
+    if "beam" in data or dimensionless is None:
+        beam_in = _parse(BeamIn, data.get("beam", {}), "beam")
+        if "material" not in data:
+            raise CaseError("material", _MISSING, "required table is missing")
+        material = _material(data["material"])
+        section = TaperedSection(beam_in.area, beam_in.second_moment, beam_in.depth_ratio, beam_in.width_ratio)
+        beam = Beam(beam_in.length, section, material, beam_in.shear_factor)
+        try:
+            beam.properties(_probe_points())
+        except ValueError as exc:
+            raise CaseError("material", data["material"], str(exc)) from None
+    if "motion" in data:
+        motion = _motion(data["motion"])
+    if "simulation" in data:
+        s = _parse(SimulationIn, data["simulation"], "simulation")
+        if s.output_step > s.duration:
+            raise CaseError("simulation.output_step", s.output_step, f"must be <= simulation.duration ({s.duration})")
+        tol = Tolerances(rtol=s.rtol, atol_slope=s.atol_slope, atol_strain=s.atol_strain)
+        sim = SimulationSettings(s.duration, s.output_step, tol, s.method, s.max_step or math.inf, s.engine)
+    return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
+                dimensionless=dimensionless, vibration=vibration, data=data)
+
+
+def _probe_points():
+    import numpy as np
+
+    return np.linspace(0.0, 1.0, 101)
+
+
+def read_toml(path) -> dict:
+    """Parse a TOML file; a syntax error becomes a one-line :class:`CaseError`."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise CaseError("", None, f"case file not found: {path}") from None
+    except IsADirectoryError:
+        raise CaseError("", None, f"case file is a directory: {path}") from None
+    except OSError as exc:
+        raise CaseError("", None, f"case file cannot be read: {path} ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise CaseError("", None, f"{path}: not valid TOML (not UTF-8 text: byte {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError("", None, f"{path}: not valid TOML ({exc})") from None
+
+
+def load_case(path) -> Case:
+    """Read and validate the TOML case file at ``path``."""
+    return case_from_dict(read_toml(path), name=Path(path).stem)

@@ -1,0 +1,484 @@
+r"""The discretised SAMTB model: mass matrix and generalised forces from the energies.
+
+Kinematics (paper eqs. 1–2, MODEL.md §1). In the floating frame O1-xy that
+turns with the hub angle :math:`\theta`, the beam axis point at arc length
+:math:`s` is
+
+.. math::
+
+    x(s) = r_0 + \int_0^s (1+\varepsilon)\cos\alpha\,d\tau, \qquad
+    y(s) = \int_0^s (1+\varepsilon)\sin\alpha\,d\tau,
+
+and its inertial velocity, in floating components, is
+:math:`v = (\dot x - \dot\theta y,\ \dot y + \dot\theta x)`.
+
+Energies (paper eqs. 3, 6; MODEL.md §2):
+
+.. math::
+
+    T &= \tfrac12 J_h\dot\theta^2 + \tfrac12\int_0^l \rho A\,|v|^2 ds
+         + \tfrac12\int_0^l \rho I(\dot\theta + \dot\psi)^2 ds \quad\text{(last term optional)},\\
+    U &= \tfrac12\int_0^l \left[EA\,\varepsilon^2 + EI\,\psi'^2 + \kappa G A\,\gamma^2\right] ds,
+    \qquad \psi = \alpha - \gamma .
+
+The paper's :math:`\cos\gamma` factor in :math:`T` is dropped (it is
+:math:`O(\gamma^2)` and has no physical basis), and :math:`GA/k` is read as
+:math:`\kappa GA`.
+
+Discretisation. :math:`\alpha = \Phi_\alpha A`, :math:`\varepsilon = \Phi_\varepsilon B`,
+:math:`z = \Phi_z C` with :math:`z` the inertia-free field (:mod:`samtb.model.bases`).
+``U`` is exactly quadratic, :math:`U = \tfrac12 q^T K q` with a constant ``K``.
+Without rotary inertia ``C`` carries no inertia, so :math:`\partial U/\partial C = 0`
+is linear and is condensed exactly: :math:`C = R A`,
+:math:`R = -K_{CC}^{-1}K_{CA}`, :math:`K_A = K_{AA} + K_{AC}R`.
+With rotary inertia ``C`` is a dynamic coordinate.
+
+Equations of motion. With generalised velocities :math:`(\dot\theta, \dot q)`
+the velocity is :math:`v = L(q)\,(\dot\theta, \dot q)`, :math:`L = [(-y, x)^T \mid J]`,
+:math:`J = \partial(x, y)/\partial q`. Lagrange's equations (equivalently
+Kane's, the same for holonomic systems) give
+
+.. math::
+
+    \mathcal M(q)\begin{pmatrix}\ddot\theta\\ \ddot q\end{pmatrix} + h(q, \dot q, \dot\theta)
+    = \begin{pmatrix}\tau\\ 0\end{pmatrix}, \qquad
+    \mathcal M = \int_0^l \rho A\,L^T L\,ds + \mathcal M_\mathrm{rot}, \qquad
+    h = \int_0^l \rho A\,L^T b\,ds + \begin{pmatrix}0\\ Kq\end{pmatrix},
+
+where :math:`b` is the part of the acceleration not proportional to
+:math:`(\ddot\theta, \ddot q)`:
+
+.. math::
+
+    b_x = \ddot x_c - 2\dot\theta\dot y - \dot\theta^2 x, \qquad
+    b_y = \ddot y_c + 2\dot\theta\dot x - \dot\theta^2 y,
+
+with the convective terms :math:`\ddot x_c = \int_0^s(-2\dot\varepsilon\sin\alpha\,\dot\alpha
+- (1+\varepsilon)\cos\alpha\,\dot\alpha^2)d\tau`, :math:`\ddot y_c = \int_0^s(2\dot\varepsilon\cos\alpha\,\dot\alpha
+- (1+\varepsilon)\sin\alpha\,\dot\alpha^2)d\tau`. This replaces the printed
+eqs. 11–22, whose typos are listed in MODEL.md §3; tests check it against
+finite differences of ``T`` and ``U``.
+
+All integrals use :class:`samtb.model.quadrature.AxialQuadrature`: one matrix
+product with the cumulative operator gives the position, the Jacobian and
+the convective terms at every node; there is no Python loop over nodes or modes.
+
+Coordinate layout: ``q = [A (n_alpha), B (n_epsilon), C (n_condensed, only with
+rotary inertia and shear)]``; the hub angle is separate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from samtb.model.bases import FieldBases, field_bases
+from samtb.model.beam import Beam, Hub
+from samtb.model.quadrature import AxialQuadrature, gauss_elements
+
+__all__ = ["ModelOptions", "Model", "Kinematics", "build_model", "THEORIES", "KINEMATICS"]
+
+THEORIES = ("timoshenko", "euler-bernoulli", "hybrid", "linear")
+
+#: Axial kinematics of each theory: the integrands of x(s) - r0 and y(s).
+#: "exact" is the slope-angle model, f = (1+eps)(cos alpha, sin alpha) (paper eq. 2);
+#: "hybrid" the first-order approximate coupling model in hybrid coordinates
+#: (Liu & Hong; the paper's ref. [9]): f = (1 + eps - alpha^2/2, alpha), whose
+#: foreshortening term -1/2 int w'^2 carries the dynamic stiffening;
+#: "linear" the zero-order floating-frame model, f = (1 + eps, alpha), which has
+#: none and diverges on the Kane spin-up above ~7 rad/s (Kane et al. 1987).
+KINEMATICS = {"timoshenko": "exact", "euler-bernoulli": "exact", "hybrid": "hybrid", "linear": "linear"}
+
+
+def _integrands(kind: str, alpha: np.ndarray, eps: np.ndarray):
+    """f_x, f_y and their first and second partial derivatives at the nodes.
+
+    Returns (fx, fy, fx_a, fx_e, fy_a, fy_e, fx_aa, fx_ae, fy_aa, fy_ae); f_ee = 0 in every theory.
+    """
+    if kind == "exact":
+        ca, sa = np.cos(alpha), np.sin(alpha)
+        st = 1.0 + eps
+        return st * ca, st * sa, -st * sa, ca, st * ca, sa, -st * ca, -sa, -st * sa, ca
+    one, zero = np.ones_like(alpha), np.zeros_like(alpha)
+    if kind == "hybrid":
+        return 1.0 + eps - 0.5 * alpha * alpha, alpha, -alpha, one, one, zero, -one, zero, zero, zero
+    return 1.0 + eps, alpha, zero, one, one, zero, zero, zero, zero, zero
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Discretisation choices.
+
+    theory : "timoshenko" (SAMTB, with shear), "euler-bernoulli" (gamma = 0, the slope-angle
+        model of the paper's refs. [13], [21]), or the comparison models "hybrid" and
+        "linear" (Euler–Bernoulli bending, approximate kinematics: :data:`KINEMATICS`).
+    modes : assumed modes per field.
+    basis : "default" (polynomial, spectral convergence) or "paper" (eq. 8 sines).
+    rotary_inertia : add 1/2 int rho I (theta_dot + psi_dot)^2 ds (not in the paper).
+    elements, points : axial quadrature (``points=None`` picks ``max(12, modes + 8)``).
+    root_grading : last/first element length ratio (> 1 refines the root).
+    """
+
+    theory: str = "timoshenko"
+    modes: int = 5
+    basis: str = "default"
+    rotary_inertia: bool = False
+    elements: int = 4
+    points: int | None = None
+    root_grading: float = 1.0
+
+    def __post_init__(self):
+        if self.theory not in THEORIES:
+            raise ValueError(f"theory must be one of {THEORIES}, got {self.theory!r}")
+        if int(self.modes) != self.modes or self.modes < 1:
+            raise ValueError(f"modes must be an integer >= 1, got {self.modes!r}")
+
+    @property
+    def quadrature_points(self) -> int:
+        return self.points if self.points is not None else max(12, self.modes + 8)
+
+
+@dataclass(frozen=True, eq=False)
+class Kinematics:
+    """Position, Jacobian and velocity-dependent acceleration at the quadrature nodes (floating frame).
+
+    ``x, y`` have one more entry than the nodes: the tip. ``jx, jy`` are
+    d(x, y)/d(A, B) at the nodes; ``xd, yd`` the relative velocities;
+    ``xc, yc`` the convective accelerations.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    jx: np.ndarray
+    jy: np.ndarray
+    xd: np.ndarray
+    yd: np.ndarray
+    xc: np.ndarray
+    yc: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A discretised hub–beam system; build it with :func:`build_model`.
+
+    Every array is built once; the per-evaluation methods only multiply them.
+    """
+
+    beam: Beam
+    hub: Hub
+    options: ModelOptions
+    bases: FieldBases
+    quadrature: AxialQuadrature
+    n_alpha: int
+    n_epsilon: int
+    n_condensed: int
+    condensed_dynamic: bool
+    phi_alpha: np.ndarray          # (m, na) at nodes
+    phi_epsilon: np.ndarray        # (m, ne)
+    node_mass: np.ndarray          # (m,) rho A * l * w  [kg]
+    cumulative: np.ndarray         # (m+1, m) * l  [m]
+    stiffness: np.ndarray          # (n, n) [N m or N]: U = 1/2 q^T K q
+    recovery: np.ndarray           # (nc, na): C = R A when condensed (empty otherwise)
+    psi_map: np.ndarray            # (m, n): psi at nodes = psi_map @ q
+    psi_slope_map: np.ndarray      # (m, n): psi' [1/m]
+    gamma_map: np.ndarray          # (m, n)
+    psi_slope_root: np.ndarray     # (n,) psi'(0)
+    gamma_root: np.ndarray         # (n,) gamma(0)
+    properties_at_nodes: object
+    rot_mass: np.ndarray           # (n, n) int rho I Psi^T Psi
+    rot_coupling: np.ndarray       # (n,) int rho I Psi
+    rot_hub: float                 # int rho I
+
+    # ----------------------------------------------------------------- layout
+    @property
+    def n(self) -> int:
+        """Number of flexible (dynamic) coordinates."""
+        return self.n_alpha + self.n_epsilon + (self.n_condensed if self.condensed_dynamic else 0)
+
+    @property
+    def n_translational(self) -> int:
+        return self.n_alpha + self.n_epsilon
+
+    @property
+    def slices(self) -> dict[str, slice]:
+        na, ne = self.n_alpha, self.n_epsilon
+        out = {"alpha": slice(0, na), "epsilon": slice(na, na + ne)}
+        if self.condensed_dynamic:
+            out["condensed"] = slice(na + ne, self.n)
+        return out
+
+    # ------------------------------------------------------------ kinematics
+    def kinematics(self, q: np.ndarray, qd: np.ndarray) -> Kinematics:
+        """Position, Jacobian, velocity and convective acceleration (one matrix product).
+
+        With the axial integrands :math:`f_x(\\alpha, \\varepsilon)`, :math:`f_y` of the
+        theory (:data:`KINEMATICS`), :math:`x = r_0 + \\int_0^s f_x`, :math:`y = \\int_0^s f_y`,
+        :math:`J = \\int_0^s \\partial f/\\partial(A, B)` and
+        :math:`\\ddot x_c = \\int_0^s (f_{x,\\alpha\\alpha}\\dot\\alpha^2 + 2f_{x,\\alpha\\varepsilon}\\dot\\alpha\\dot\\varepsilon)`.
+
+        ``q`` and ``qd`` may carry leading batch axes (e.g. all output times at once).
+        """
+        na, ne = self.n_alpha, self.n_epsilon
+        nt = na + ne
+        pa, pe = self.phi_alpha, self.phi_epsilon
+        alpha = q[..., :na] @ pa.T
+        eps = q[..., na:nt] @ pe.T
+        ad = qd[..., :na] @ pa.T
+        ed = qd[..., na:nt] @ pe.T
+        fx, fy, fxa, fxe, fya, fye, fxaa, fxae, fyaa, fyae = _integrands(self.kinematics_kind, alpha, eps)
+        m = pa.shape[0]
+        g = np.empty(alpha.shape + (4 + 2 * nt,))
+        g[..., 0] = fx
+        g[..., 1] = fy
+        g[..., 2] = (fxaa * ad + 2.0 * fxae * ed) * ad
+        g[..., 3] = (fyaa * ad + 2.0 * fyae * ed) * ad
+        g[..., 4 : 4 + na] = fxa[..., None] * pa
+        g[..., 4 + na : 4 + nt] = fxe[..., None] * pe
+        g[..., 4 + nt : 4 + nt + na] = fya[..., None] * pa
+        g[..., 4 + nt + na :] = fye[..., None] * pe
+        if g.ndim == 2:
+            ig = self.cumulative @ g
+        else:   # a batch: one large GEMM instead of a stack of small ones
+            ig = np.moveaxis(np.tensordot(self.cumulative, g, axes=([1], [g.ndim - 2])), 0, -2)
+        jx = ig[..., :m, 4 : 4 + nt]
+        jy = ig[..., :m, 4 + nt :]
+        qt = qd[..., :nt, None]
+        return Kinematics(
+            x=self.hub.radius + ig[..., 0], y=ig[..., 1], jx=jx, jy=jy,
+            xd=(jx @ qt)[..., 0], yd=(jy @ qt)[..., 0], xc=ig[..., :m, 2], yc=ig[..., :m, 3],
+        )
+
+    def tip_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """d(x, y)(l)/dq, shape (2, n): the generalised force of a tip load F is ``J^T F``."""
+        na, nt = self.n_alpha, self.n_translational
+        alpha = self.phi_alpha @ q[:na]
+        eps = self.phi_epsilon @ q[na:nt]
+        _, _, fxa, fxe, fya, fye, *_ = _integrands(self.kinematics_kind, alpha, eps)
+        row = self.cumulative[-1]
+        out = np.zeros((2, self.n))
+        out[0, :na] = row @ (fxa[:, None] * self.phi_alpha)
+        out[0, na:nt] = row @ (fxe[:, None] * self.phi_epsilon)
+        out[1, :na] = row @ (fya[:, None] * self.phi_alpha)
+        out[1, na:nt] = row @ (fye[:, None] * self.phi_epsilon)
+        return out
+
+    @property
+    def kinematics_kind(self) -> str:
+        return KINEMATICS[self.options.theory]
+
+    # ------------------------------------------------------ equations of motion
+    def mass_and_bias(self, q, qd, theta_dot, kin: Kinematics | None = None):
+        r"""Full mass matrix :math:`\mathcal M` (hub first) and bias :math:`h` of the module equation.
+
+        Returns ``(M, h)`` of shapes ``(..., n+1, n+1)`` and ``(..., n+1)`` with
+        ``M @ [theta_ddot, q_ddot] + h = [tau, 0]``; leading axes of ``q``, ``qd``
+        and ``theta_dot`` are batch axes.
+        """
+        k = self.kinematics(q, qd) if kin is None else kin
+        nt = self.n_translational
+        mw = self.node_mass
+        m = mw.size
+        x, y = k.x[..., :m], k.y[..., :m]
+        n = self.n
+        batch = x.shape[:-1]
+        mass = np.zeros(batch + (n + 1, n + 1))
+        wjx = mw[:, None] * k.jx
+        wjy = mw[:, None] * k.jy
+        mass[..., 1 : nt + 1, 1 : nt + 1] = np.swapaxes(k.jx, -1, -2) @ wjx + np.swapaxes(k.jy, -1, -2) @ wjy
+        coupling = (x[..., None, :] @ wjy - y[..., None, :] @ wjx)[..., 0, :]
+        mass[..., 0, 1 : nt + 1] = coupling
+        mass[..., 1 : nt + 1, 0] = coupling
+        mass[..., 0, 0] = self.hub.moment_of_inertia + (x * x + y * y) @ mw + self.rot_hub
+        if self.rot_hub:
+            mass[..., 1:, 1:] += self.rot_mass
+            mass[..., 0, 1:] += self.rot_coupling
+            mass[..., 1:, 0] += self.rot_coupling
+        w = np.asarray(theta_dot, float)[..., None]
+        bx = k.xc - 2.0 * w * k.yd - w * w * x
+        by = k.yc + 2.0 * w * k.xd - w * w * y
+        h = np.empty(batch + (n + 1,))
+        h[..., 0] = (x * by - y * bx) @ mw
+        h[..., 1:] = q @ self.stiffness        # K is symmetric
+        h[..., 1 : nt + 1] += (bx[..., None, :] @ wjx + by[..., None, :] @ wjy)[..., 0, :]
+        return mass, h
+
+    def accelerations_prescribed(self, q, qd, theta_dot, theta_ddot):
+        """q_ddot and the driving torque [N m] for a prescribed hub motion."""
+        mass, h = self.mass_and_bias(q, qd, theta_dot)
+        rhs = -h[1:] - mass[1:, 0] * theta_ddot
+        qdd = scipy.linalg.solve(mass[1:, 1:], rhs, assume_a="pos", check_finite=False)
+        torque = mass[0, 0] * theta_ddot + mass[0, 1:] @ qdd + h[0]
+        return qdd, torque
+
+    def accelerations_free(self, q, qd, theta_dot, torque):
+        """(theta_ddot, q_ddot) for a free hub driven by ``torque`` [N m]."""
+        mass, h = self.mass_and_bias(q, qd, theta_dot)
+        rhs = -h
+        rhs[0] += torque
+        acc = scipy.linalg.solve(mass, rhs, assume_a="pos", check_finite=False)
+        return acc[0], acc[1:]
+
+    # --------------------------------------------------------------- energies
+    def kinetic_energy(self, q, qd, theta_dot) -> float:
+        mass, _ = self.mass_and_bias(q, qd, theta_dot)
+        v = np.concatenate([[theta_dot], qd])
+        return 0.5 * float(v @ mass @ v)
+
+    def strain_energy(self, q) -> float:
+        return 0.5 * float(q @ self.stiffness @ q)
+
+    def angular_momentum(self, q, qd, theta_dot) -> float:
+        """Angular momentum about the hub axis [kg m^2/s]: dT/d(theta_dot)."""
+        mass, _ = self.mass_and_bias(q, qd, theta_dot)
+        return float(mass[0, 0] * theta_dot + mass[0, 1:] @ qd)
+
+    # ------------------------------------------------------------- recovery
+    def full_coefficients(self, q):
+        """(A, B, C) with C recovered by the exact condensation when it is not dynamic."""
+        na, ne = self.n_alpha, self.n_epsilon
+        a, b = q[..., :na], q[..., na : na + ne]
+        if self.n_condensed == 0:
+            c = q[..., :0]
+        elif self.condensed_dynamic:
+            c = q[..., na + ne :]
+        else:
+            c = a @ self.recovery.T
+        return a, b, c
+
+    def shape(self, q, xi=None):
+        """Deformed axis in the floating frame at ``xi`` (default: root, nodes, tip): (s, x, y) [m]."""
+        if xi is None:
+            k = self.kinematics(q, np.zeros_like(q))
+            s = self.beam.length * np.concatenate([[0.0], self.quadrature.xi, [1.0]])
+            return s, np.concatenate([[self.hub.radius], k.x]), np.concatenate([[0.0], k.y])
+        xi = np.atleast_1d(np.asarray(xi, float))
+        # integrate with a quadrature mapped onto [0, xi_j] for each requested point
+        t, w = np.polynomial.legendre.leggauss(self.quadrature_points_for_shape)
+        tau = 0.5 * (t + 1.0)
+        pts = xi[:, None] * tau[None, :]
+        fa, _ = self.bases.alpha.evaluate(pts.ravel())
+        fe, _ = self.bases.epsilon.evaluate(pts.ravel())
+        na, ne = self.n_alpha, self.n_epsilon
+        alpha = (fa @ q[:na]).reshape(pts.shape)
+        eps = (fe @ q[na : na + ne]).reshape(pts.shape)
+        fx, fy, *_ = _integrands(self.kinematics_kind, alpha, eps)
+        scale = 0.5 * self.beam.length * xi[:, None] * w[None, :]
+        x = self.hub.radius + np.sum(scale * fx, axis=1)
+        y = np.sum(scale * fy, axis=1)
+        return self.beam.length * xi, x, y
+
+    @property
+    def quadrature_points_for_shape(self) -> int:
+        return max(24, 2 * self.options.modes + 8)
+
+
+def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions()) -> Model:
+    """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear."""
+    opts = options
+    bases = field_bases(opts.basis, opts.theory, int(opts.modes))
+    quad = gauss_elements(opts.elements, opts.quadrature_points, opts.root_grading)
+    length = beam.length
+    props = beam.properties(quad.xi)
+    wl = quad.weights * length
+
+    pa, dpa = bases.alpha.evaluate(quad.xi)
+    pe, _ = bases.epsilon.evaluate(quad.xi)
+    dpa = dpa / length
+    na, ne = pa.shape[1], pe.shape[1]
+
+    shear = bases.condensed is not None
+    if shear:
+        pc, dpc = bases.condensed.evaluate(quad.xi)
+        dpc = dpc / length
+        nc = pc.shape[1]
+        zero_a = np.zeros_like(pa)
+        if bases.condensed_field == "psi":      # psi = Phi_c C, gamma = alpha - psi
+            psi_a, psi_c, dpsi_a, dpsi_c = zero_a, pc, np.zeros_like(dpa), dpc
+            gam_a, gam_c = pa, -pc
+        else:                                    # gamma = Phi_c C, psi = alpha - gamma
+            psi_a, psi_c, dpsi_a, dpsi_c = pa, -pc, dpa, -dpc
+            gam_a, gam_c = np.zeros_like(pa), pc
+        r_a0, r_c0 = bases.alpha.root(), bases.condensed.root()
+        g_root_a, g_root_c = (r_a0, -r_c0) if bases.condensed_field == "psi" else (np.zeros(na), r_c0)
+        _, d_a0 = bases.alpha.evaluate(np.zeros(1))
+        _, d_c0 = bases.condensed.evaluate(np.zeros(1))
+        if bases.condensed_field == "psi":
+            ps_root_a, ps_root_c = np.zeros(na), d_c0[0] / length
+        else:
+            ps_root_a, ps_root_c = d_a0[0] / length, -d_c0[0] / length
+    else:
+        nc = 0
+        psi_a, psi_c = pa, np.zeros((pa.shape[0], 0))
+        dpsi_a, dpsi_c = dpa, np.zeros((pa.shape[0], 0))
+        gam_a, gam_c = np.zeros_like(pa), np.zeros((pa.shape[0], 0))
+        _, d_a0 = bases.alpha.evaluate(np.zeros(1))
+        ps_root_a, ps_root_c = d_a0[0] / length, np.zeros(0)
+        g_root_a, g_root_c = np.zeros(na), np.zeros(0)
+
+    # Strain energy on (A, C): int EI psi'^2 + kGA gamma^2; on B: int EA eps^2.
+    dpsi = np.hstack([dpsi_a, dpsi_c])
+    gam = np.hstack([gam_a, gam_c])
+    k_ac = dpsi.T @ ((wl * props.bending_stiffness)[:, None] * dpsi) + gam.T @ ((wl * props.shear_stiffness)[:, None] * gam)
+    k_b = pe.T @ ((wl * props.axial_stiffness)[:, None] * pe)
+
+    dynamic_c = shear and opts.rotary_inertia
+    if shear and not dynamic_c:
+        kcc = k_ac[na:, na:]
+        kca = k_ac[na:, :na]
+        recovery = -scipy.linalg.solve(kcc, kca, assume_a="pos")
+        k_alpha = k_ac[:na, :na] + k_ac[:na, na:] @ recovery
+        k_alpha = 0.5 * (k_alpha + k_alpha.T)
+        # maps onto dynamic coordinates [A, B]
+        to_dyn = lambda ma, mc: np.hstack([ma + mc @ recovery, np.zeros((ma.shape[0], ne))])  # noqa: E731
+        n = na + ne
+        stiffness = np.zeros((n, n))
+        stiffness[:na, :na] = k_alpha
+        stiffness[na:, na:] = k_b
+    else:
+        recovery = np.zeros((nc, na)) if shear else np.zeros((0, na))
+        n = na + ne + (nc if dynamic_c else 0)
+
+        def to_dyn(ma, mc):
+            out = np.zeros((ma.shape[0], n))
+            out[:, :na] = ma
+            if dynamic_c:
+                out[:, na + ne :] = mc
+            return out
+
+        stiffness = np.zeros((n, n))
+        stiffness[:na, :na] = k_ac[:na, :na]
+        stiffness[na : na + ne, na : na + ne] = k_b
+        if dynamic_c:
+            stiffness[:na, na + ne :] = k_ac[:na, na:]
+            stiffness[na + ne :, :na] = k_ac[na:, :na]
+            stiffness[na + ne :, na + ne :] = k_ac[na:, na:]
+
+    psi_map = to_dyn(psi_a, psi_c)
+    psi_slope_map = to_dyn(dpsi_a, dpsi_c)
+    gamma_map = to_dyn(gam_a, gam_c)
+    psi_slope_root = to_dyn(ps_root_a[None, :], np.atleast_2d(ps_root_c))[0]
+    gamma_root = to_dyn(np.atleast_2d(g_root_a), np.atleast_2d(g_root_c))[0]
+
+    if opts.rotary_inertia:
+        wri = wl * props.rotary_inertia
+        rot_mass = psi_map.T @ (wri[:, None] * psi_map)
+        rot_coupling = wri @ psi_map
+        rot_hub = float(wri.sum())
+    else:
+        rot_mass, rot_coupling, rot_hub = np.zeros((n, n)), np.zeros(n), 0.0
+
+    arrays = dict(
+        phi_alpha=pa, phi_epsilon=pe, node_mass=wl * props.mass, cumulative=quad.cumulative * length,
+        stiffness=stiffness, recovery=recovery, psi_map=psi_map, psi_slope_map=psi_slope_map,
+        gamma_map=gamma_map, psi_slope_root=psi_slope_root, gamma_root=gamma_root,
+        rot_mass=rot_mass, rot_coupling=rot_coupling,
+    )
+    for a in arrays.values():
+        a.setflags(write=False)
+    return Model(
+        beam=beam, hub=hub, options=opts, bases=bases, quadrature=quad,
+        n_alpha=na, n_epsilon=ne, n_condensed=nc, condensed_dynamic=dynamic_c,
+        properties_at_nodes=props, rot_hub=rot_hub, **arrays,
+    )

@@ -1,0 +1,406 @@
+r"""Time integration of the SAMTB equations of motion.
+
+The second-order system :math:`\mathcal M(q)\ddot q = Q(q, \dot q, t)`
+(:mod:`samtb.model.equations`) is integrated in first-order form with an L-stable
+implicit Runge–Kutta method (Radau IIA of order 5, Hairer & Wanner 1996).
+Two engines run the same method: ``compiled`` (:mod:`samtb.solve.radau`, a numba
+port of :class:`scipy.integrate.Radau`, over the compiled right-hand side of
+:mod:`samtb.solve.kernels`) and ``scipy`` (scipy's stepper driven from Python over
+the numpy model, for any motion). The axial modes are
+2–4 orders of magnitude faster than the bending modes; an L-stable method
+lets the step follow the bending dynamics while those modes sit at their
+quasi-static (centrifugal) values.
+
+State layout: prescribed hub ``y = [q, q_dot]``; free hub
+``y = [theta, q, theta_dot, q_dot]``.
+
+Error control and Jacobian. The coordinates differ in scale by orders of
+magnitude (slope coefficients ~1e-2 rad, stretch coefficients ~1e-5), so the
+absolute tolerance is a vector scaled to the expected response of each field
+(:class:`Tolerances`, :func:`response_scales`), and the
+Jacobian is a forward difference with a step per component,
+:math:`h_k = \sqrt{\epsilon}\max(|y_k|, a_k/r)`, where :math:`a_k/r` is the
+magnitude at which the error test turns from absolute to relative: a single
+relative step would be noise on the strain coordinates (MODEL.md §8).
+
+A run that fails (step size underflow, non-finite state, divergence of the
+beam) raises :class:`SimulationError` that says when and why and carries
+the result up to that time.
+"""
+
+from __future__ import annotations
+
+import functools
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from scipy.integrate import Radau, BDF
+
+from samtb.common.errors import SimulationError
+from samtb.solve import kernels
+from samtb.model.equations import Model
+from samtb.model.motion import ConstantSpeed, FreeHub, Motion
+from samtb.solve.results import SimulationResult, SolverStats
+from samtb.solve.statics import steady_state  # noqa: F401  (re-exported: the initial state of a constant-speed run)
+
+__all__ = ["simulate_model", "SimulationError", "Tolerances", "steady_state", "response_scales"]
+
+_SOLVERS = {"Radau": Radau, "BDF": BDF}
+ENGINES = ("auto", "compiled", "scipy")
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Error-control tolerances.
+
+    ``rtol`` is relative. The absolute tolerances are per field: ``atol_slope``
+    [rad] for slope and shear coefficients, ``atol_strain`` [-] for stretch
+    coefficients, ``atol_angle`` [rad] for a free hub's angle; ``None`` (the
+    default) scales them to the expected response (:func:`response_scales`),
+    ``atol = rtol * fraction * scale``, so that a beam deflecting by 1e-4 m
+    and one deflecting by 1 m are integrated to the same relative accuracy.
+    Velocity tolerances are the position ones times ``rate`` [1/s] (``None``:
+    the first natural frequency of the beam at rest, which makes a velocity
+    error count as much as the displacement error it would cause).
+    """
+
+    rtol: float = 1e-6
+    atol_slope: float | None = None
+    atol_strain: float | None = None
+    rate: float | None = None
+    atol_angle: float | None = None
+    fraction: float = 0.1
+
+
+def response_scales(model: Model, motion: Motion, duration: float) -> tuple[float, float, float]:
+    r"""Magnitudes of slope [rad] and strain [-] to expect, and the first natural frequency [rad/s].
+
+    A linear static solve at rest, :math:`Kq = J(0)^T f`, under the largest inertial
+    load of the motion: transverse :math:`\rho A\,|\ddot\theta|_{max}(r_0 + s)` and
+    axial :math:`\rho A\,\dot\theta^2_{max}(r_0 + s)`. A free hub's acceleration is
+    estimated from its torque and the rigid inertia. The frequency is the lowest of
+    :math:`K\phi = \omega^2 M(0)\phi` over the slope coordinates.
+    """
+    n = model.n
+    zero = np.zeros(n)
+    mass, _ = model.mass_and_bias(zero, zero, 0.0)
+    ts = np.linspace(0.0, duration, 401)
+    if isinstance(motion, FreeHub):
+        tau = np.abs([motion.torque(t) for t in ts])
+        acc = tau.max() / mass[0, 0]
+        speed = abs(motion.initial_speed) + np.trapezoid(tau, ts) / mass[0, 0]
+    else:
+        hub = np.array([motion(t) for t in ts])
+        speed, acc = np.abs(hub[:, 1]).max(), np.abs(hub[:, 2]).max()
+    kin = model.kinematics(zero, zero)
+    m = model.node_mass.size
+    x = kin.x[:m]
+    load = model.node_mass * x
+    force = kin.jy.T @ (acc * load) + kin.jx.T @ (speed**2 * load)
+    full = np.zeros(n)
+    full[: model.n_translational] = force
+    q = np.linalg.solve(model.stiffness, full)
+    sl = model.slices
+    slope = float(np.abs(model.phi_alpha @ q[sl["alpha"]]).max())
+    strain = float(np.abs(model.phi_epsilon @ q[sl["epsilon"]]).max())
+    a = sl["alpha"]
+    evals = scipy.linalg.eigh(model.stiffness[a, a], mass[1:, 1:][a, a], eigvals_only=True, subset_by_index=[0, 0])
+    omega1 = float(np.sqrt(max(evals[0], 0.0)))
+    return slope, strain, omega1
+
+
+def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances) -> np.ndarray:
+    free = isinstance(motion, FreeHub)
+    need = tol.atol_slope is None or tol.atol_strain is None or tol.rate is None
+    slope, strain, omega1 = response_scales(model, motion, duration) if need else (0.0, 0.0, 0.0)
+    # floors: a motion without loads (constant speed from rest, zero torque) still gets sane tolerances
+    a_slope = tol.atol_slope if tol.atol_slope is not None else tol.rtol * tol.fraction * max(slope, 1e-6)
+    a_strain = tol.atol_strain if tol.atol_strain is not None else tol.rtol * tol.fraction * max(strain, 1e-9)
+    rate = tol.rate if tol.rate is not None else max(omega1, 1.0 / duration)
+    sl = model.slices
+    a = np.empty(model.n)
+    a[sl["alpha"]] = a_slope
+    a[sl["epsilon"]] = a_strain
+    if "condensed" in sl:
+        a[sl["condensed"]] = a_slope
+    if free:
+        a = np.concatenate([[tol.atol_angle if tol.atol_angle is not None else a_slope], a])
+    return np.concatenate([a, a * rate])
+
+
+class _System:
+    """First-order right-hand side (numpy path) that counts its evaluations."""
+
+    def __init__(self, model: Model, motion: Motion):
+        self.model = model
+        self.motion = motion
+        self.free = isinstance(motion, FreeHub)
+        self.n = model.n
+        self.nfev = 0
+
+    def __call__(self, t, y):
+        self.nfev += 1
+        n, model = self.n, self.model
+        if self.free:
+            th_d = y[n + 1]
+            q, qd = y[1 : n + 1], y[n + 2 :]
+            thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t))
+            return np.concatenate([[th_d], qd, [thdd], qdd])
+        q, qd = y[:n], y[n:]
+        _, th_d, th_dd = self.motion(t)
+        qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd)
+        return np.concatenate([qd, qdd])
+
+
+def _fd_jacobian(fun, t, y, f0, scale):
+    h = np.sqrt(np.finfo(float).eps) * np.maximum(np.abs(y), scale)
+    jac = np.empty((y.size, y.size))
+    for k in range(y.size):         # one column per state; the state is small (2n + 2)
+        yk = y.copy()
+        yk[k] += h[k]
+        jac[:, k] = (fun(t, yk) - f0) / (yk[k] - y[k])
+    return jac
+
+
+def _outputs_compiled(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *, args=None) -> dict:
+    """Derived histories at the output times by the compiled kernel (same quantities as :func:`_outputs`)."""
+    n = model.n
+    length = model.beam.length
+    if model.rot_hub:
+        rot = model.beam.properties(model.quadrature.xi).rotary_inertia * model.quadrature.weights * length
+    else:
+        rot = np.zeros(0)
+    ei0 = float(model.beam.properties(np.zeros(1)).bending_stiffness[0])
+    if args is None:
+        args = kernels.pack(model, motion)
+    table = kernels.outputs(args, np.ascontiguousarray(t), np.ascontiguousarray(states),
+                            rot, np.ascontiguousarray(model.psi_map), np.ascontiguousarray(model.psi_slope_root),
+                            ei0, length)
+    out = {name: table[:, k].copy() for k, name in enumerate(kernels.OUTPUT_COLUMNS)}
+    off = 1 if isinstance(motion, FreeHub) else 0
+    out["q"] = states[:, off : off + n].copy()
+    out["q_dot"] = states[:, 2 * off + n :].copy()
+    return out
+
+
+def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray) -> dict:
+    """Derived histories at the output times, all times in one batched evaluation of the model."""
+    free = isinstance(motion, FreeHub)
+    n = model.n
+    if free:
+        th, q, thd, qd = states[:, 0], states[:, 1 : n + 1], states[:, n + 1], states[:, n + 2 :]
+        tau = np.array([motion.torque(ti) for ti in t])
+    else:
+        q, qd = states[:, :n], states[:, n:]
+        hub = np.array([motion(ti) for ti in t]).reshape(t.size, 3)
+        th, thd, thdd = hub[:, 0], hub[:, 1], hub[:, 2]
+    kin = model.kinematics(q, qd)
+    mass, h = model.mass_and_bias(q, qd, thd, kin)
+    if free:
+        rhs = -h
+        rhs[:, 0] += tau
+        acc = np.linalg.solve(mass, rhs[..., None])[..., 0]
+        thdd, qdd = acc[:, 0], acc[:, 1:]
+    else:
+        rhs = -h[:, 1:] - mass[:, 1:, 0] * thdd[:, None]
+        qdd = np.linalg.solve(mass[:, 1:, 1:], rhs[..., None])[..., 0]
+        tau = mass[:, 0, 0] * thdd + np.sum(mass[:, 0, 1:] * qdd, axis=1) + h[:, 0]
+    m = model.node_mass.size
+    nt = model.n_translational
+    r0, length = model.hub.radius, model.beam.length
+    x, y = kin.x[:, :m], kin.y[:, :m]
+    w, wd = thd[:, None], thdd[:, None]
+    ax = (kin.jx @ qdd[:, :nt, None])[..., 0] + kin.xc - 2 * w * kin.yd - wd * y - w * w * x
+    ay = (kin.jy @ qdd[:, :nt, None])[..., 0] + kin.yc + 2 * w * kin.xd + wd * x - w * w * y
+    mw = model.node_mass
+    moment = ((x - r0) * ay - y * ax) @ mw        # hub on beam, about the root point, counter-clockwise
+    if model.rot_hub:
+        wri = model.beam.properties(model.quadrature.xi).rotary_inertia * model.quadrature.weights * length
+        moment += (thdd[:, None] + qdd @ model.psi_map.T) @ wri
+    ei0 = model.beam.properties(np.zeros(1)).bending_stiffness[0]
+    v = np.concatenate([thd[:, None], qd], axis=1)
+    mv = (mass @ v[..., None])[..., 0]
+    return {
+        "theta": th, "theta_dot": thd, "theta_ddot": thdd,
+        "u_tip": kin.x[:, -1] - r0 - length, "v_tip": kin.y[:, -1], "torque": tau,
+        "root_axial_force": -(ax @ mw), "root_shear_force": -(ay @ mw), "root_bending_moment": -moment,
+        "root_bending_moment_elastic": ei0 * (q @ model.psi_slope_root),
+        "kinetic_energy": 0.5 * np.sum(v * mv, axis=1),
+        "strain_energy": 0.5 * np.sum(q * (q @ model.stiffness), axis=1),
+        "angular_momentum": mv[:, 0], "q": q.copy(), "q_dot": qd.copy(),
+    }
+
+
+def simulate_model(
+    model: Model,
+    motion: Motion,
+    duration: float,
+    output_step: float | None = None,
+    *,
+    t_eval=None,
+    tolerances: Tolerances = Tolerances(),
+    method: str = "Radau",
+    max_step: float = np.inf,
+    initial_q=None,
+    initial_q_dot=None,
+    max_slope: float = np.pi,
+    progress=None,
+    metadata: dict | None = None,
+    engine: str = "auto",
+) -> SimulationResult:
+    """Integrate ``model`` under ``motion`` over ``[0, duration]`` s and sample every ``output_step`` s.
+
+    Parameters
+    ----------
+    initial_q, initial_q_dot : arrays or None
+        Flexible coordinates at t = 0 (default: undeformed, at rest relative to the hub;
+        the steady stretched state for a :class:`~samtb.model.motion.ConstantSpeed` motion).
+    max_slope : float
+        A run stops with :class:`SimulationError` when the slope angle anywhere
+        exceeds this [rad]: the beam has folded over, the model diverged.
+    progress : callable(t) or None
+        Called after each accepted step (once at the end with the compiled engine).
+    engine : {"auto", "compiled", "scipy"}
+        "compiled" runs the whole integration in numba (:mod:`samtb.solve.radau`, the same
+        Radau IIA as scipy's); "scipy" steps :class:`scipy.integrate.Radau` from
+        Python; "auto" takes the compiled engine when numba is installed and the
+        hub motion is one the kernel knows (:func:`samtb.solve.kernels.supported`).
+    """
+    if not np.isfinite(duration) or duration <= 0:
+        raise ValueError(f"duration must be a finite number > 0, got {duration!r}")
+    if t_eval is None:
+        if output_step is None or not np.isfinite(output_step) or output_step <= 0:
+            raise ValueError(f"output_step must be a finite number > 0, got {output_step!r}")
+        count = int(np.floor(duration / output_step + 1e-9)) + 1
+        t_eval = np.arange(count) * output_step
+        if t_eval[-1] < duration - 1e-12 * duration:
+            t_eval = np.append(t_eval, duration)
+    t_eval = np.asarray(t_eval, float)
+    system = _System(model, motion)
+    n = model.n
+    if initial_q is None and isinstance(motion, ConstantSpeed) and motion.steady_start:
+        initial_q = steady_state(model, motion.omega)
+    q0 = np.zeros(n) if initial_q is None else np.asarray(initial_q, float)
+    qd0 = np.zeros(n) if initial_q_dot is None else np.asarray(initial_q_dot, float)
+    if system.free:
+        y0 = np.concatenate([[motion.initial_angle], q0, [motion.initial_speed], qd0])
+    else:
+        y0 = np.concatenate([q0, qd0])
+    if system.free:
+        mass0, _ = model.mass_and_bias(q0, qd0, motion.initial_speed)
+        d = 1.0 / np.sqrt(np.diag(mass0))
+        if np.linalg.eigvalsh(d[:, None] * mass0 * d[None, :])[0] < 1e-10:   # Jacobi-scaled: unit diagonal
+            raise ValueError(
+                "the mass matrix of this free-hub system is singular: with hub radius 0, no hub inertia and no "
+                "rotary inertia, the hub angle and the beam's root shear rotation are the same motion; give "
+                "hub.moment_of_inertia > 0, hub.radius > 0 or model.rotary_inertia = true") from None
+    atol = _atol_vector(model, motion, duration, tolerances)
+    jac_scale = atol / tolerances.rtol
+    if method not in _SOLVERS:
+        raise ValueError(f"method must be one of {tuple(_SOLVERS)}, got {method!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    compiled_ok = method == "Radau" and kernels.HAVE_NUMBA and kernels.supported(motion)
+    if engine == "compiled" and not compiled_ok:
+        raise ValueError("engine 'compiled' needs numba, method 'Radau' and a spin-up, constant-speed, "
+                         "constant-torque or pulse-torque hub; use engine 'auto' or 'scipy'")
+    compiled = engine != "scipy" and compiled_ok
+    if compiled:    # the kernel arguments, packed once for the integration and the derived outputs
+        args = kernels.pack(model, motion, max_slope)
+        run = functools.partial(_run_compiled, args=args)
+        derive = functools.partial(_outputs_compiled, args=args)
+    else:
+        run, derive = _run_scipy, _outputs
+    start = _time.perf_counter()
+    samples, filled, t_stop, failure, counts = run(
+        system, model, motion, y0, duration, t_eval, tolerances.rtol, atol, jac_scale, max_step, max_slope,
+        method, progress)
+    wall = _time.perf_counter() - start
+    stats = SolverStats(
+        method=f"{method} (compiled)" if compiled else method, steps=counts[0], rhs_evaluations=counts[1],
+        jacobian_evaluations=counts[2], lu_decompositions=counts[3], wall_time=wall,
+        status="failed" if failure else "success", message=failure or "",
+    )
+    t_out = t_eval[:filled]
+    out = derive(model, motion, t_out, samples[:filled])
+    result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
+    if failure is not None:
+        raise SimulationError(f"simulation stopped at t = {t_stop:.6g} s: {failure}", float(t_stop), result)
+    return result
+
+
+def _divergence_message(slope: float, limit: float) -> str:
+    return f"the beam diverged: slope angle reached {slope:.3g} rad (limit {limit:.3g})"
+
+
+def _run_scipy(system, model, motion, y0, duration, t_eval, rtol, atol, jac_scale, max_step, max_slope, method,
+               progress):
+    """Step scipy's solver from Python, sampling the dense output at ``t_eval``."""
+    njev = 0
+
+    def jac(t, y):
+        nonlocal njev
+        njev += 1
+        return _fd_jacobian(system, t, y, system(t, y), jac_scale)
+
+    solver = _SOLVERS[method](system, 0.0, y0, duration, rtol=rtol, atol=atol, jac=jac, max_step=max_step)
+    samples = np.empty((t_eval.size, y0.size))
+    filled = 0
+    if t_eval[0] <= 0.0:
+        samples[0] = y0
+        filled = 1
+    steps = 0
+    failure = None
+    alpha_rows = slice(1, model.n_alpha + 1) if system.free else slice(0, model.n_alpha)
+    while solver.status == "running":
+        try:
+            message = solver.step()
+        except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
+            failure = f"the equations could not be evaluated ({exc})"
+            break
+        if solver.status == "failed":
+            failure = message or "step size became too small"
+            break
+        steps += 1
+        y = solver.y
+        if not np.all(np.isfinite(y)):
+            failure = "the state became non-finite"
+            break
+        slope = np.max(np.abs(model.phi_alpha @ y[alpha_rows]))
+        if slope > max_slope:
+            failure = _divergence_message(slope, max_slope)
+            break
+        stop = np.searchsorted(t_eval, solver.t, side="right")
+        if stop > filled:
+            samples[filled:stop] = solver.dense_output()(t_eval[filled:stop]).T
+            filled = stop
+        if progress is not None:
+            progress(solver.t)
+    counts = (steps, system.nfev, njev, getattr(solver, "nlu", 0))
+    return samples, filled, float(solver.t), failure, counts
+
+
+_COMPILED_FAILURES = {1: "step size became too small", 2: "the state became non-finite",
+                      3: "the Newton iteration met a singular matrix"}
+
+
+def _run_compiled(system, model, motion, y0, duration, t_eval, rtol, atol, jac_scale, max_step, max_slope, method,
+                  progress, *, args):
+    """The whole integration in one compiled call (:mod:`samtb.solve.radau` over :mod:`samtb.solve.kernels`)."""
+    from samtb.solve import radau
+
+    status, t_stop, filled, samples, steps, nfev, njev, nlu = radau.radau_integrate(
+        kernels.rhs, kernels.check, args, 0.0, y0, duration, t_eval, rtol, atol, jac_scale, max_step, 0.0)
+    failure = None
+    if status >= 10:
+        last = samples[filled - 1] if filled else y0
+        rows = slice(1, model.n_alpha + 1) if system.free else slice(0, model.n_alpha)
+        # the stopping state itself is past the limit; the last sample is the last one kept
+        failure = _divergence_message(max(max_slope, float(np.max(np.abs(model.phi_alpha @ last[rows])))), max_slope)
+    elif status != 0:
+        failure = _COMPILED_FAILURES.get(status, f"the compiled integrator failed (status {status})")
+    if progress is not None:
+        progress(t_stop)
+    return samples, int(filled), float(t_stop), failure, (int(steps), int(nfev), int(njev), int(nlu))
