@@ -48,12 +48,9 @@ def _plot(path: Path, t, samtb_v, exu_v, samtb_u, exu_u, title: str) -> Path:
 
 
 def _write_csv(path: Path, table: np.ndarray) -> Path:
-    from samtb.common.files import atomic_write
+    from samtb.common.files import write_csv
 
-    def write(tmp):
-        np.savetxt(tmp, table, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.10g")
-
-    return atomic_write(path, write)
+    return write_csv(path, CSV_COLUMNS, table)
 
 
 def _output_dir(directory: Path) -> Path:

@@ -38,9 +38,10 @@ from samtb.common.errors import MISSING, CaseError
 
 from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
-from samtb.model.equations import ModelOptions
+from samtb.model.bases import BASES
+from samtb.model.equations import THEORIES, ModelOptions
 from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
-from samtb.solve.integrate import Tolerances
+from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
 
 __all__ = ["CaseError", "MISSING", "Case", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
@@ -98,9 +99,9 @@ class PolynomialIn(_Strict):
 
 
 class ModelIn(_Strict):
-    theory: Literal["timoshenko", "euler-bernoulli", "hybrid", "linear"] = "timoshenko"
+    theory: Literal[THEORIES] = "timoshenko"
     modes: Annotated[int, Field(ge=1, le=40)] = 5
-    basis: Literal["default", "paper"] = "default"
+    basis: Literal[BASES] = "default"
     rotary_inertia: bool = False
     elements: Annotated[int, Field(ge=1, le=64)] = 4
     points: Optional[Annotated[int, Field(ge=2, le=40)]] = None
@@ -153,7 +154,7 @@ class SimulationIn(_Strict):
     atol_slope: Optional[Positive] = None
     atol_strain: Optional[Positive] = None
     method: Literal["Radau", "BDF"] = "Radau"
-    engine: Literal["auto", "compiled", "scipy"] = "auto"
+    engine: Literal[ENGINES] = "auto"
     max_step: Optional[Positive] = None
 
 

@@ -80,8 +80,6 @@ from samtb.model.quadrature import AxialQuadrature, gauss_elements
 
 __all__ = ["ModelOptions", "Model", "Kinematics", "build_model", "THEORIES", "KINEMATICS"]
 
-THEORIES = ("timoshenko", "euler-bernoulli", "hybrid", "linear")
-
 #: Axial kinematics of each theory: the integrands of x(s) - r0 and y(s).
 #: "exact" is the slope-angle model, f = (1+eps)(cos alpha, sin alpha) (paper eq. 2);
 #: "hybrid" the first-order approximate coupling model in hybrid coordinates
@@ -90,6 +88,9 @@ THEORIES = ("timoshenko", "euler-bernoulli", "hybrid", "linear")
 #: "linear" the zero-order floating-frame model, f = (1 + eps, alpha), which has
 #: none and diverges on the Kane spin-up above ~7 rad/s (Kane et al. 1987).
 KINEMATICS = {"timoshenko": "exact", "euler-bernoulli": "exact", "hybrid": "hybrid", "linear": "linear"}
+
+#: The theories a case may ask for (``[model] theory``): the one registry, from which case-file validation is built.
+THEORIES = tuple(KINEMATICS)
 
 
 def _integrands(kind: str, alpha: np.ndarray, eps: np.ndarray):
