@@ -4,7 +4,7 @@ Run:  python benchmarks/bench_kane.py [--quick] [--out docs/benchmarks]
 
 Everything is measured in this one run, on this machine, after warm-up:
 
-1. Accuracy-matched speed: the Kane spin-up (MODEL.md Fig. 3 case, omega0 = 4 rad/s, 30 s,
+1. Accuracy-matched speed: the Kane spin-up (paper Fig. 3, docs/model.md §5; omega0 = 4 rad/s, 30 s,
    Timoshenko). The reference is samtb with 10 modes at rtol 1e-10, which the Exudyn beam refined
    to 128 elements / 1 ms matches to 1.3e-5 of max |v_tip| (tests/test_crosscheck.py). For each
    accuracy level (1e-3, 1e-4, 1e-5 of max |v_tip|) the cheapest configuration of each code that

@@ -8,7 +8,7 @@ References:
   EI w'''' - (N w')' - rho A Omega^2 w = -rho A a (r0 + s) solved by scipy's collocation BVP solver, with the
   centrifugal tension N(s) (stiffened models) or N = 0 (the linear model has no dynamic stiffening);
 * the chordwise natural frequencies of the rotating uniform beam: omega_c^2 = omega_f^2 - lambda^2 with the
-  flapwise values of Wright et al. (1982) for the stiffened models (MODEL.md §7), and
+  flapwise values of Wright et al. (1982) for the stiffened models (docs/model.md §7), and
   omega_c^2 = 3.51602^2 - lambda^2 for the linear model, which is unstable (a real eigenvalue
   sqrt(lambda^2 - 3.51602^2)) above lambda = 3.51602: the divergence threshold of the Kane spin-up;
 * SAMTB itself where the hybrid model must agree with it (small deflection), and the size of the terms the

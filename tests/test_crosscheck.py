@@ -23,10 +23,10 @@ from samtb.analysis.crosscheck import (
 
 needs_exudyn = pytest.mark.skipif(not exudyn_available(), reason="exudyn is not installed (pip install samtb[crosscheck])")
 
-# Kane, Ryan & Banerjee (1987) spin-up beam: MODEL.md §5, Fig. 3
+# Kane, Ryan & Banerjee (1987) spin-up beam: docs/model.md §5, Fig. 3
 KANE = samtb.Beam(8.0, samtb.TaperedSection(7.297e-5, 8.219e-9),
                   samtb.Homogeneous(2767.0, 6.895e10, 0.3), shear_factor=5.0 / 6.0)
-# MODEL.md §5, Fig. 5 root section (2): deep axially graded wedge, case 1 (aluminium root, ceramic tip), N = 1
+# docs/model.md §5, Fig. 5 root section (2): deep axially graded wedge, case 1 (aluminium root, ceramic tip), N = 1
 WEDGE = samtb.Beam(4.0, samtb.TaperedSection(3.255e-3, 2.768e-5, depth_ratio=0.4, width_ratio=0.2),
                    samtb.PowerLaw(samtb.Homogeneous(2027.0, 70e9, 0.3), samtb.Homogeneous(5700.0, 200e9, 0.3), 1.0))
 RIGID_HUB = samtb.Hub(0.0, 0.0)
@@ -133,7 +133,7 @@ def test_kane_spinup_against_exudyn(omega, modes):
     reference's own accuracy; in this test, against 64 elements / 2 ms, the
     measured differences are 4.1e-5 and 2.2e-4 (the latter the reference's error).
 
-    Modes: the centrifugal root boundary layer (width sqrt(EI/N), MODEL.md §8)
+    Modes: the centrifugal root boundary layer (width sqrt(EI/N), docs/model.md §8)
     is 2.3 m at 4 rad/s and 0.9 m at 10 rad/s; 5 modes are converged at 4 rad/s,
     8 at 10 rad/s (5 modes there leave 1.0e-3 in the residual vibration).
     Exudyn includes the section's rotary inertia; on this slender beam
@@ -156,7 +156,7 @@ def test_kane_spinup_against_exudyn(omega, modes):
 @needs_exudyn
 @pytest.mark.slow
 def test_deep_graded_wedge_shear_and_rotary_inertia():
-    """MODEL.md Fig. 5 section (2): l = 4 m, A0 = 3.255e-3 m^2, I0 = 2.768e-5 m^4, depth ratio 0.4, width
+    """Paper Fig. 5 section (2) (docs/model.md §5): l = 4 m, A0 = 3.255e-3 m^2, I0 = 2.768e-5 m^4, depth ratio 0.4, width
     ratio 0.2, aluminium root (2027 kg/m^3, 70 GPa) to ceramic tip (5700 kg/m^3, 200 GPa), N = 1; spin-up
     to 6 rad/s in 15 s, 16 s simulated (the peak, |v_tip| = 1.733e-4 m, is at t = 7.5 s).
 

@@ -3,7 +3,7 @@
 These also carry the convergence study that justifies the default basis:
 the polynomial basis converges spectrally, the paper's sine basis (eq. 8)
 algebraically, and for the stretch it does not converge at all because it
-forces eps(0) = 0 where the centrifugal strain is largest (MODEL.md §8).
+forces eps(0) = 0 where the centrifugal strain is largest (docs/model.md §8).
 """
 
 import numpy as np
@@ -109,7 +109,7 @@ def test_steady_stretch_graded_wedge_against_bvp_and_paper_basis_defect():
     N(l) = EA u'(l) = 0, solved by linear shooting with DOP853 at rtol 1e-12 (an independent method).
 
     Default basis: < 1e-9 relative at 14 modes. Paper basis (eps(0) = 0 forced): the error stalls near 1e-2
-    however many modes are used -- the defect MODEL.md §8 describes.
+    however many modes are used -- the defect docs/model.md §8 describes.
     """
     beam = _graded_wedge()
     r0, omega, l = 0.3, 20.0, beam.length

@@ -1,7 +1,7 @@
 """Reproduction of the paper's Tables 1–3 (samtb.reproduce.tables) and the vibration command line.
 
 The references are the printed cells of the seed paper (transcribed in samtb/tables.py from
-seed/000_8ea045628f8fd608.txt, Tables 1–3) and the closed forms of MODEL.md §6.
+seed/000_8ea045628f8fd608.txt, Tables 1–3) and the closed forms of docs/model.md §6.
 """
 
 from __future__ import annotations

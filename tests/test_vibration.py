@@ -148,7 +148,7 @@ WRIGHT_1982 = {1: 3.6816, 2: 4.1373, 4: 5.5850, 6: 7.3604, 8: 9.2568, 10: 11.202
 def test_rotating_flapwise_uniform_wright_1982():
     """Uniform rotating EB cantilever, sigma = 0, flapwise first frequency: Wright, Smith, Thresher & Wang (1982),
     *J. Appl. Mech.* 49, 197–202 (Frobenius series), also Banerjee (2000), *J. Sound Vib.* 233, 857–875
-    (transcribed in MODEL.md §7): lambda = 1, 2, 4, 6, 8, 10, 12 -> 3.6816 ... 13.1702.
+    (listed in docs/model.md §7): lambda = 1, 2, 4, 6, 8, 10, 12 -> 3.6816 ... 13.1702.
 
     Tolerance: printed to 4 decimals, so |exact - printed| <= 5e-5; samtb (14 modes) is converged to < 1e-8
     here, so atol = 5e-5 + 1e-8. (lambda = 12 sits at 4.95e-5: 13.17015 rounds up.)
@@ -159,7 +159,7 @@ def test_rotating_flapwise_uniform_wright_1982():
 
 
 def test_chordwise_identity():
-    """Bending-only chordwise vs flapwise, EB: omega_c^2 = omega_f^2 - lambda^2 for every mode (MODEL.md §7).
+    """Bending-only chordwise vs flapwise, EB: omega_c^2 = omega_f^2 - lambda^2 for every mode (docs/model.md §7).
 
     Exact for the discrete problems too (K_c = K_f - lambda^2 M), so the tolerance is round-off: with the
     reciprocal eigen-solution (eigh(M, K)) the error is ~1e-15 relative; rtol = 1e-11 on omega^2.
@@ -178,7 +178,7 @@ def test_chordwise_identity():
     (3, (1.0, 1.0, 1.0), (587 / 5, 406 / 5, 45.0, 44 / 5, 3 / 5, -2.0, 1.0), 672.0),
 ])
 def test_table1_closed_forms(k, mass, stiffness, omega2):
-    """Paper Table 1 beams: exact mode w = 6xi^2 - 4xi^3 + xi^4, omega^2 = 360, 504, 672 (MODEL.md §6).
+    """Paper Table 1 beams: exact mode w = 6xi^2 - 4xi^3 + xi^4, omega^2 = 360, 504, 672 (docs/model.md §6).
 
     Check of the reference itself: (E I w'')'' = omega^2 rho A w holds identically (polynomial algebra).
     samtb: tolerance rtol = 1e-6 on omega (the brief); observed ~1e-10 (the exact mode is a degree-3 slope,
@@ -293,7 +293,7 @@ def test_rotating_tapered_chordwise_shooting():
 
 
 def test_convergence_with_modes():
-    """Convergence with the basis size, shown and asserted (MODEL.md §8).
+    """Convergence with the basis size, shown and asserted (docs/model.md §8).
 
     Default basis (integrated Legendre slopes): spectral. On the Table 3 beam (depth 0.2, width 0.4,
     sigma = 1, lambda = 10), first three chordwise frequencies against a 20-mode solution: the error falls by
@@ -344,7 +344,7 @@ def coupled_first(model, i0, lam, reference):
 
 def test_coupled_hamza_cherif_houmat_undeformed():
     """Coupled chordwise (bending + stretch + Coriolis), uniform EB beam of slenderness 70, sigma = 0:
-    Hamza-Cherif & Houmat (2004) via MODEL.md §6, lambda = 2..10 -> 3.6195, 3.8880, 4.2393, 4.6105, 4.9700.
+    Hamza-Cherif & Houmat (2004; docs/model.md §6), lambda = 2..10 -> 3.6195, 3.8880, 4.2393, 4.6105, 4.9700.
 
     Their model (that of Yoo & Shin 1998) is linearised about the undeformed beam: samtb's
     reference="undeformed". The printed values are samtb's truncated to 4 decimals (all five differences lie
