@@ -1,16 +1,20 @@
 r"""Material laws along the beam axis: density, Young's modulus and shear modulus of ``xi = s/l``.
 
-Every material is a small immutable object with three vectorised methods,
-``density(xi)`` [kg/m^3], ``youngs_modulus(xi)`` [Pa] and ``shear_modulus(xi)`` [Pa].
+Every material is a small immutable object with one vectorised method,
+``at(xi) -> (rho, E, G)``: density [kg/m^3], Young's modulus [Pa] and shear
+modulus [Pa], each an array of the shape of ``xi``.
 
-* :class:`Homogeneous`: constants; ``G = E / (2 (1 + nu))`` unless given.
+* :class:`Homogeneous`: constants (fields ``density``, ``youngs_modulus``,
+  ``poisson_ratio``; property ``shear``); ``G = E / (2 (1 + nu))`` unless
+  ``shear_modulus_value`` is given.
 * :class:`PowerLaw`: the two-phase axial law of paper eq. 24, written with
   named ends, :math:`P(\xi) = (P_\mathrm{tip} - P_\mathrm{root})\,\xi^N + P_\mathrm{root}`
   for each of :math:`\rho, E, G`. The paper prints it with ceramic at the
   root (its "case 2"); case 1 swaps the ends.
 * :class:`Polynomial`: paper eq. 27, :math:`\rho = \rho_0\sum a_i\xi^i`,
-  :math:`E = E_0\sum b_i\xi^i`, with ``G = E / modulus_ratio_G`` pointwise.
-* :class:`FunctionMaterial`: user callables.
+  :math:`E = E_0\sum b_i\xi^i`, with ``G = E / modulus_ratio`` pointwise.
+* :class:`FunctionMaterial`: three user callables of ``xi`` (fields ``density``,
+  ``youngs_modulus``, ``shear_modulus``).
 """
 
 from __future__ import annotations
