@@ -73,20 +73,27 @@ def test_free_hub_with_radius_against_samtb():
     """Free hub (J = 10 kg m^2, r0 = 0.5 m) driven by a sin^2 torque pulse of 40 N m over 5 s, 8 s simulated.
 
     Exercises the free-hub coupling (massless rigid body with the hub's inertia
-    on the root node, pinned at the axis) and the clamp at r0 > 0. Tolerance
-    1e-3 of max |v_tip|: at 32 elements / 2 ms the Exudyn model's own O(h^2)
-    error is 2e-4 (measured: 2.0e-4 at 32 elements, 5.0e-5 at 64 elements /
-    1 ms, i.e. converging to samtb); the hub angle agrees to 1e-5.
+    on the root node, pinned at the axis) and the clamp at r0 > 0. At 32
+    elements / 2 ms the Exudyn model's own O(h^2) error is 2e-4 (5.0e-5 at 64
+    elements / 1 ms, i.e. converging to samtb). Measured here, of each peak:
+    v_tip 2.0e-4, u_tip 4.3e-4, hub angle 4.4e-6. Gates at about three times
+    that (v 6e-4, u 1.3e-3; the angle keeps its earlier 1e-5, 2.3x). This
+    case checks the hub coupling, not the centrifugal load: the hub turns
+    slowly, and a deliberate 0.5 % error in the centrifugal term moved v_tip
+    only to 2.5e-4 and u_tip to 4.4e-4 (it passed); the Kane and wedge tests
+    below are the ones that catch such an error.
     """
     hub = samtb.Hub(0.5, 10.0)
     motion = samtb.FreeHub.pulse(40.0, 5.0)
     ref = _samtb(KANE, hub, motion, 8.0, 6, rotary_inertia=True)
     fe = exudyn_history(KANE, hub, motion, 8.0, 0.01, elements=32, step=2e-3)
     cv = compare(fe.t, fe.v_tip, ref.t, ref.v_tip)
+    cu = compare(fe.t, fe.u_tip, ref.t, ref.u_tip)
     ct = compare(fe.t, fe.theta, ref.t, ref.theta)
     assert cv["max_ref"] > 0.5                      # a large overall motion, not a trivial case
-    assert cv["rel_max"] <= 1e-3, cv
-    assert ct["rel_max"] <= 1e-5, ct
+    assert cv["rel_max"] <= 6e-4, cv                # measured 2.0e-4
+    assert cu["rel_max"] <= 1.3e-3, cu              # measured 4.3e-4
+    assert ct["rel_max"] <= 1e-5, ct                # measured 4.4e-6
 
 
 @needs_exudyn
@@ -108,15 +115,20 @@ def test_refinement_record_doubles_and_converges():
 
 @needs_exudyn
 @pytest.mark.slow
-@pytest.mark.parametrize("omega, modes", [(4.0, 5), (10.0, 8)])
-def test_kane_spinup_against_exudyn(omega, modes):
-    """Kane spin-up (l = 8 m, T = 15 s, 30 s simulated, r0 = 0): samtb vs converged Exudyn, |dv_tip| <= 1 %.
+@pytest.mark.parametrize("omega, modes, v_gate, u_gate", [(4.0, 5, 1.2e-4, 1.6e-4), (10.0, 8, 6.5e-4, 6e-4)])
+def test_kane_spinup_against_exudyn(omega, modes, v_gate, u_gate):
+    """Kane spin-up (l = 8 m, T = 15 s, 30 s simulated, r0 = 0): samtb vs converged Exudyn.
 
-    Why 1 %: the paper's own validation (Fig. 3) is graphical; 1 % of the peak
-    tip deflection is the level at which a modelling error (the missing
-    dynamic stiffening of a linear model, wrong Coriolis or Euler terms, a
-    soft clamp) would show, while both discretisations are far more accurate
-    than that, so the test cannot pass or fail on discretisation error.
+    Gates, of max |v_tip| and max |u_tip|: about three times the measured
+    agreement against the 64-element / 2 ms reference this test converges to
+    (4 rad/s: v 4.1e-5, u 5.3e-5 -> gates 1.2e-4, 1.6e-4; 10 rad/s: v 2.2e-4,
+    u 2.0e-4 -> gates 6.5e-4, 6e-4). The paper's own validation (Fig. 3) is
+    graphical, and a 1 % gate would let a modelling error of a fraction of a
+    per cent through (a 0.5 % error in the centrifugal term passed it); at
+    three times the measured agreement both discretisation errors stay inside
+    the gate while such an error fails it: with the centrifugal term 0.5 % too
+    large (numpy and numba) the differences became v 6.5e-4, u 1.1e-3 at
+    4 rad/s and v 1.5e-3, u 2.5e-3 at 10 rad/s.
 
     Convergence of the reference. Here :func:`converged_history` refines from
     32 elements / 4 ms (doubling elements, halving the step) until the change
@@ -146,9 +158,9 @@ def test_kane_spinup_against_exudyn(omega, modes):
     result = _samtb(KANE, RIGID_HUB, motion, 30.0, modes)
     cv = compare(ref.t, ref.v_tip, result.t, result.v_tip)
     assert cv["max_ref"] > 0.5                                     # peak |v_tip|: 0.534 m at 4 rad/s, 1.083 m at 10
-    assert cv["rel_max"] <= 0.01, (cv, record.table())
+    assert cv["rel_max"] <= v_gate, (cv, record.table())
     cu = compare(ref.t, ref.u_tip, result.t, result.u_tip)
-    assert cu["rel_max"] <= 0.01, cu
+    assert cu["rel_max"] <= u_gate, cu
 
 
 # ---------------------------------------------------------------- a deep graded wedge, where shear matters
@@ -176,7 +188,13 @@ def test_deep_graded_wedge_shear_and_rotary_inertia():
     rotary inertia (1.36e-3 off) and Euler–Bernoulli (6.7e-3 off) fail it.
     Measured here: samtb Timoshenko with rotary inertia is 2.3e-4 (RMS 8.4e-5)
     of max |v_tip| from Exudyn at 128 elements; with rtol = 1e-8 in samtb and
-    256 elements / 0.25 ms in Exudyn the two agree to 2.4e-5.
+    256 elements / 0.25 ms in Exudyn the two agree to 2.4e-5. (The v gate is
+    2.1x the measured value; it is not widened to 3x because at 7e-4 the
+    missing rotary inertia would no longer fail it twice over.) The stretch
+    u_tip agrees to 1.6e-4 of its peak; its gate is 5e-4, about 3x. The
+    quasi-static v_tip follows the hub acceleration, not the centrifugal load,
+    so a 0.5 % centrifugal error leaves it at 2.3e-4, but it moves u_tip to
+    4.9e-3 of its peak: the u gate catches it.
     """
     motion = samtb.SpinUp(6.0, 15.0)
     ref = exudyn_history(WEDGE, RIGID_HUB, motion, 16.0, 0.01, elements=128, step=2e-3, rotary_inertia=True)
@@ -190,6 +208,8 @@ def test_deep_graded_wedge_shear_and_rotary_inertia():
     peak = np.max(np.abs(ref.v_tip))
     assert 1.6e-4 < peak < 1.9e-4
     assert rel["timoshenko+rotary"] <= tol, rel
+    cu = compare(ref.t, ref.u_tip, results["timoshenko+rotary"].t, results["timoshenko+rotary"].u_tip)
+    assert cu["rel_max"] <= 5e-4, cu                                # measured 1.6e-4
     # the comparison is sharp enough to see the rotary inertia (twice over) and the shear (ten times over)
     assert rel["timoshenko"] > 2 * tol, rel
     assert rel["euler-bernoulli"] > 10 * tol, rel
@@ -226,7 +246,11 @@ def test_cli_crosscheck_writes_csv_and_png(tmp_path):
     np.testing.assert_allclose(data[:, 0], output_times(3.0, 0.01), atol=1e-12)
     v_s, v_e = data[:, 1], data[:, 2]
     assert np.max(np.abs(v_e)) > 0.1
-    assert np.max(np.abs(v_s - v_e)) <= 1e-2 * np.max(np.abs(v_e))   # 8 elements: 2.5e-3 measured
+    # 8 elements / 5 ms, unrefined: the Exudyn discretisation error dominates. Measured 2.5e-3 (v) and
+    # 5.6e-3 (u) of the peaks; gates about 3x that.
+    assert np.max(np.abs(v_s - v_e)) <= 7.5e-3 * np.max(np.abs(v_e))
+    u_s, u_e = data[:, 3], data[:, 4]
+    assert np.max(np.abs(u_s - u_e)) <= 1.7e-2 * np.max(np.abs(u_e))
     png = (out / "crosscheck.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     pil = pytest.importorskip("PIL.Image")
