@@ -7,8 +7,8 @@ from samtb.model.bases import IntegratedLegendre, Legendre, Sine, WithConstant, 
 from samtb.model.quadrature import gauss_elements
 
 
-def _gram(values):
-    quad = gauss_elements(2, 20)
+def _gram(values, quad):
+    """Gram matrix int_0^1 v_i v_j dxi of sampled shapes by the quadrature they were sampled on."""
     return values.T @ (quad.weights[:, None] * values)
 
 
@@ -16,7 +16,7 @@ def test_integrated_legendre_derivatives_orthonormal_and_zero_at_root():
     quad = gauss_elements(2, 20)
     fam = IntegratedLegendre(8)
     v, d = fam.evaluate(quad.xi)
-    assert np.allclose(d.T @ (quad.weights[:, None] * d), np.eye(8), atol=1e-13)
+    assert np.allclose(_gram(d, quad), np.eye(8), atol=1e-13)
     assert np.allclose(fam.root(), 0.0, atol=1e-15)
     # derivative consistent with values: the cumulative integral of d reproduces v
     assert np.allclose(quad.cumulative[:-1] @ d, v, atol=1e-13)
@@ -25,8 +25,7 @@ def test_integrated_legendre_derivatives_orthonormal_and_zero_at_root():
 def test_legendre_orthogonal():
     quad = gauss_elements(2, 20)
     v, d = Legendre(6).evaluate(quad.xi)
-    g = v.T @ (quad.weights[:, None] * v)
-    assert np.allclose(g, np.diag(1.0 / (2 * np.arange(6) + 1)), atol=1e-14)
+    assert np.allclose(_gram(v, quad), np.diag(1.0 / (2 * np.arange(6) + 1)), atol=1e-14)
     # derivative by differences
     h = 1e-6
     vp, _ = Legendre(6).evaluate(quad.xi + h)

@@ -276,14 +276,22 @@ def test_diverging_run_raises_with_finite_partial_result():
 
 
 def test_overflowing_run_never_returns_nan():
+    """A beam 1e300 m long: its mass matrix overflows before the first step, and simulate raises ValueError.
+
+    The overflow is met while the absolute tolerances are scaled (the first
+    bending frequency from K and M, :func:`samtb.solve.integrate.response_scales`),
+    so no time step is taken and there is no partial result: the failure is the
+    ValueError of the non-finite matrix, not a SimulationError, and
+    ``samtb simulate`` reports it as a failed run (exit 3, tests/test_cli.py).
+    """
     data = _kane_data()
     data["beam"]["length"] = 1e300
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        with pytest.raises((SimulationError, ArithmeticError, ValueError)) as info:
+        with pytest.raises(ValueError, match="infs or NaNs") as info:
             samtb.simulate(samtb.case_from_dict(data))
-    part = getattr(info.value, "result", None)
-    assert part is None or part.finite_length() == part.t.size
+    assert type(info.value) is ValueError
+    assert not hasattr(info.value, "result")
 
 
 def test_result_is_frozen(kane_result):
