@@ -366,3 +366,117 @@ def read_toml(path) -> dict:
 def load_case(path) -> Case:
     """Read and validate the TOML case file at ``path``."""
     return case_from_dict(read_toml(path), name=Path(path).stem)
+
+
+# --------------------------------------------------------------------------- the schema, for the stages after io
+# What the parameter studies (samtb.sweep) need to know about case files, without reaching into the
+# pydantic models above: which tables exist, which kinds a table has, whether a dotted key is in the
+# schema and which keys its table has.
+
+#: The tables of a case file.
+CASE_TABLES: tuple[str, ...] = _TABLES
+#: The ``kind`` values of the tables that have several kinds.
+TABLE_KINDS: dict[str, tuple[str, ...]] = {"material": tuple(_MATERIALS), "motion": tuple(_MOTIONS)}
+#: The ``kind`` a table of :data:`TABLE_KINDS` has when it names none (None: ``kind`` is required).
+DEFAULT_KINDS: dict[str, str | None] = {"material": "homogeneous", "motion": None}
+
+_SINGLE_TABLES = {"hub": HubIn, "beam": BeamIn, "model": ModelIn, "simulation": SimulationIn,
+                  "dimensionless": DimensionlessIn, "vibration": VibrationIn}
+_KIND_MODELS = {"material": _MATERIALS, "motion": _MOTIONS}
+#: Free-form tables validated later with one of these models (``motion.torque``: see :func:`_motion`).
+_LATE_MODELS = {"torque": (PulseIn, TorqueTableIn)}
+
+
+def table_models(table: str, kinds=None) -> tuple[type[BaseModel], ...]:
+    """The pydantic models that validate the case table ``[table]``.
+
+    For a table with kinds (:data:`TABLE_KINDS`) the models of ``kinds`` when all of them are
+    known, else of every kind. Raises :class:`CaseError` for a table not in :data:`CASE_TABLES`.
+    """
+    if table not in CASE_TABLES:
+        raise CaseError(table, MISSING, f"unknown table (expected one of {CASE_TABLES})")
+    variants = _KIND_MODELS.get(table)
+    if variants is None:
+        return (_SINGLE_TABLES[table],)
+    if kinds and all(k in variants for k in kinds):
+        return tuple(variants[k] for k in kinds)
+    return tuple(variants.values())
+
+
+def _submodels(annotation) -> list[type[BaseModel]]:
+    """The pydantic models that may appear inside ``annotation`` (Optional, Union, Annotated, list...)."""
+    from typing import get_args
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    found = []
+    for arg in get_args(annotation):
+        found.extend(_submodels(arg))
+    return found
+
+
+def _open_mapping(annotation) -> bool:
+    """Whether ``annotation`` admits a free-form table (``dict[...]``) whose keys nothing checks."""
+    from typing import get_args
+
+    if annotation is dict or getattr(annotation, "__origin__", None) is dict:
+        return True
+    return any(_open_mapping(a) for a in get_args(annotation))
+
+
+def _field_models(fld, name: str) -> list[type[BaseModel]]:
+    models = _submodels(fld.annotation)
+    return models + [m for m in _LATE_MODELS.get(name, ()) if m not in models]
+
+
+def _schema_has(models, parts: list[str]) -> bool:
+    if not parts:
+        return True
+    for model in models:
+        fld = model.model_fields.get(parts[0])
+        if fld is None:
+            continue
+        if len(parts) == 1:
+            return True
+        sub = _field_models(fld, parts[0])
+        if _schema_has(sub, parts[1:]) or (not sub and _open_mapping(fld.annotation)):
+            return True
+    return False
+
+
+def is_case_key(key: str, kinds=None) -> bool:
+    """Whether the dotted ``key`` (``"material.root.density"``, or a whole table ``"motion"``) is in the schema.
+
+    ``kinds`` restricts a table with kinds to those kinds (see :func:`table_models`), so that
+    ``material.index`` is a key of a ``"power-law"`` material but not of a homogeneous one.
+    """
+    table, *parts = key.split(".")
+    return _schema_has(table_models(table, kinds), parts)
+
+
+def case_table_keys(key: str, kinds=None) -> tuple[str, ...]:
+    """The keys of the table that holds the dotted ``key`` (empty when that is not a table of the schema).
+
+    ``case_table_keys("material.indx", {"power-law"})`` is ``("kind", "index", "root", "tip")``.
+    """
+    table, *parts = key.split(".")
+    models = list(table_models(table, kinds))
+    for part in parts[:-1]:
+        models = [m for model in models if (fld := model.model_fields.get(part)) is not None
+                  for m in _field_models(fld, part)]
+    names: list[str] = []
+    for model in models:
+        names += [n for n in model.model_fields if n not in names]
+    return tuple(names)
+
+
+def parse_table(schema: type[BaseModel], data, key: str):
+    """Validate ``data`` with the strict pydantic ``schema``; a failure is a one-line :class:`CaseError`.
+
+    The error names the offending key under ``key`` (``sweep.combine``), as case files' errors do.
+    """
+    return _parse(schema, data, key)
+
+
+__all__ += ["CASE_TABLES", "TABLE_KINDS", "DEFAULT_KINDS", "table_models", "is_case_key", "case_table_keys",
+            "parse_table"]
