@@ -37,8 +37,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 def _run(plan, executor, workers=1, **kw):
     """(cases/s, utilisation): utilisation = CPU seconds of the runs / (workers x wall seconds)."""
-    from samtb.sweep.store import CaseStore
-    from samtb.sweep.study import execute
+    from samtb.sweep import CaseStore, execute
 
     cpu = []
     directory = tempfile.mkdtemp(prefix="bench-sweep-")
@@ -52,7 +51,7 @@ def _run(plan, executor, workers=1, **kw):
 
 
 def _warm_up(client, plan, n_workers):
-    from samtb.sweep.study import run_task
+    from samtb.sweep import run_task
 
     payload = plan.runs[0].payload()
     workers = list(client.scheduler_info()["workers"])
@@ -69,9 +68,10 @@ def main(argv=None):
     args = parser.parse_args(argv)
 
     from dask.distributed import Client
+    from threadpoolctl import threadpool_limits
 
     from samtb import __version__
-    from samtb.sweep.study import load_study, local_cluster, run_task, single_blas_thread
+    from samtb.sweep import load_study, local_cluster, run_task
 
     counts = [int(n) for n in args.workers.split(",")]
     plan = load_study(args.study).plan()
@@ -79,7 +79,7 @@ def main(argv=None):
     print(f"samtb {__version__}, study {args.study}: {n_cases} runs, {os.cpu_count()} cores, "
           f"load average before {os.getloadavg()[0]:.2f}")
 
-    with single_blas_thread():
+    with threadpool_limits(1):                                 # as run_task itself does
         run_task(plan.runs[0].payload())                       # warm this process up too
     runs = [_run(plan, "serial", workers=1) for _ in range(args.repeat)]
     serial = [r for r, _ in runs]

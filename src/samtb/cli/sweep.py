@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import click
@@ -17,6 +18,24 @@ import click
 from samtb.cli.common import EXIT_FAILED, Progress, check_output_path, fail, guarded
 
 EXIT_INTERRUPTED = 130
+
+#: The arguments of samtb.sweep that these commands set from their flags: the library's errors name
+#: the argument, the user reads the flag.
+_FLAGS = {"scheduler": "--scheduler", "metric": "--metric", "x": "--x", "hue": "--hue", "sel": "--sel",
+          "speed": "--speed", "path": "DATASET"}
+
+
+@contextmanager
+def _as_flags():
+    """Re-raise a :class:`CaseError` of the library that names an argument of :data:`_FLAGS` under its flag."""
+    from samtb.common.errors import CaseError
+
+    try:
+        yield
+    except CaseError as exc:
+        if exc.key not in _FLAGS:
+            raise
+        raise CaseError(_FLAGS[exc.key], exc.value, exc.reason) from None
 
 
 def register(main):
@@ -73,7 +92,7 @@ class SweepProgress(Progress):
 
 
 def _scheduler_address(address: str) -> str:
-    from samtb.io.case import CaseError
+    from samtb.common.errors import CaseError
 
     address = address.strip()
     if not address:
@@ -107,9 +126,9 @@ def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler:
     configuration); re-running the same command skips them. The result is one
     NetCDF Dataset with the study axes as dimensions, and a per-case summary CSV.
     """
-    from samtb.io.case import CaseError
-    from samtb.sweep.store import CaseStore
-    from samtb.sweep.study import assemble, default_store, execute, load_study, write_dataset, write_summary_csv
+    from samtb.common.errors import CaseError
+    from samtb.sweep import (CaseStore, assemble, default_store, execute, load_study, write_dataset,
+                             write_summary_csv)
 
     study = load_study(study_file)
     output = check_output_path(output or Path(f"{study_file.stem}.nc"), suffixes=(".nc",))
@@ -143,8 +162,9 @@ def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler:
     bar = SweepProgress(label, lines=progress_lines)
     started = time.perf_counter()
     try:
-        outcome = execute(plan, store, workers=workers if workers is not None else _default_workers(),
-                          scheduler=scheduler, retry_failed=retry_failed, progress=bar)
+        with _as_flags():
+            outcome = execute(plan, store, workers=workers if workers is not None else _default_workers(),
+                              scheduler=scheduler, retry_failed=retry_failed, progress=bar)
     except KeyboardInterrupt:
         bar.close()
         fail(f"interrupted: the finished cases are stored in {store_dir}; re-run the same command to go on",
@@ -189,10 +209,12 @@ def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler:
 def plot(dataset: Path, metric_name: str, x_name: str, hue: str | None, sel: tuple, speed: float | None,
          output: Path | None):
     """Plot a per-case metric of the study DATASET (written by samtb sweep) against one of its axes."""
-    from samtb.sweep.study import open_study, plot_study
+    from samtb.sweep import open_study, plot_study
 
-    ds = open_study(dataset)
+    with _as_flags():
+        ds = open_study(dataset)
     output = check_output_path(output or dataset.with_name(f"{dataset.stem}_{metric_name}.png"),
                                suffixes=(".png", ".pdf", ".svg"))
-    plot_study(ds, metric_name, x_name, output, hue=hue, sel=sel, speed=speed)
+    with _as_flags():
+        plot_study(ds, metric_name, x_name, output, hue=hue, sel=sel, speed=speed)
     click.echo(f"wrote           {output}")

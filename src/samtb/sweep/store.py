@@ -3,7 +3,7 @@
 A store is a directory (by default ``<output>.store/`` beside the study's
 result file). Every finished run -- a time simulation or a frequency analysis of
 one case -- is one ``.npz`` file named by the SHA-256 of the run's canonical
-configuration (:func:`samtb.sweep.study.config_hash`), holding its arrays and a JSON
+configuration (:func:`samtb.sweep.plan.config_hash`), holding its arrays and a JSON
 header. Failed runs are stored too, with their one-line error message and the
 traceback, so that a re-run neither loses nor repeats them.
 
