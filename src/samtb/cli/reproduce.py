@@ -13,27 +13,31 @@ figure. After any target, ``DIR/report.md`` is re-assembled from every section
 present in ``DIR``, ending with a note that lists each claim and its verdict.
 ``--quick`` runs a coarse version (for CI): output every 0.2 s, no
 mode-convergence scans, sensitivity runs or Exudyn cross-checks.
+
+The targets and their groups come from :data:`samtb.reproduce.TARGETS`; the library's
+:class:`~samtb.common.errors.CaseError` for an argument (``target``, ``in_plane``) is
+reported here under the name of the command-line argument or option.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
 import click
 
 from samtb.cli.common import guarded
+from samtb.common.errors import CaseError
+from samtb.reproduce import CHOICES, FIGURES, TABLES, StudyOptions, expand
 
-TABLE_TARGETS = ("table1", "table2", "table3")
-FIGURE_TARGETS = ("fig3", "fig5", "fig6", "fig7", "fig8", "fig9")
-TARGETS = TABLE_TARGETS + ("tables",) + FIGURE_TARGETS + ("figures", "all")
+#: the TARGET choices of ``samtb reproduce`` (built from samtb.reproduce.TARGETS)
+TARGETS = CHOICES
+#: library argument -> the command-line name it is given under
+_FLAGS = {"target": "TARGET"}
 
 
 def _output_dir(path: Path) -> Path:
-    import os
-
-    from samtb.io.case import CaseError
-
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise CaseError("-o/--output", str(path), "is not a directory")
@@ -48,13 +52,6 @@ def _output_dir(path: Path) -> Path:
     if not os.access(path, os.W_OK):
         raise CaseError("-o/--output", str(path), "is not writable")
     return path
-
-
-def expand(target: str) -> tuple[list[str], list[str]]:
-    """(tables, figures) that ``target`` stands for."""
-    tables = list(TABLE_TARGETS) if target in ("tables", "all") else ([target] if target in TABLE_TARGETS else [])
-    figures = list(FIGURE_TARGETS) if target in ("figures", "all") else ([target] if target in FIGURE_TARGETS else [])
-    return tables, figures
 
 
 def register(main: click.Group) -> None:
@@ -76,11 +73,13 @@ def register(main: click.Group) -> None:
         whose closing note lists every claim of the paper with our verdict and the measured numbers.
         """
         from samtb.reproduce.report import assemble_report, write_study, write_table_claims
-        from samtb.reproduce import FIGURES, StudyOptions
-        from samtb.reproduce.tables import TABLES, write_table
+        from samtb.reproduce.tables import write_table
 
         directory = _output_dir(output)
-        tables, figures = expand(target)
+        try:
+            tables, figures = expand(target)
+        except CaseError as exc:
+            raise CaseError(_FLAGS.get(exc.key, exc.key), exc.value, exc.reason) from None
         start = time.perf_counter()
         say = (lambda text: None) if quiet else (lambda text: click.echo(f"  {text}", err=True))
         for name in tables:

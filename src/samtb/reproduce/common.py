@@ -27,11 +27,13 @@ from typing import Callable
 
 import numpy as np
 
+from samtb.common.errors import CaseError
 from samtb.model.beam import Beam, Hub
-from samtb.solve.integrate import SimulationError, Tolerances, simulate_model
-from samtb.model.materials import Homogeneous, PowerLaw
 from samtb.model.equations import ModelOptions, build_model
+from samtb.model.materials import Homogeneous, PowerLaw
 from samtb.model.sections import TaperedSection
+from samtb.reproduce.texts import fmt, pct, texts
+from samtb.solve.integrate import SimulationError, Tolerances, simulate_model
 
 __all__ = [
     "AGREE", "CLEAR", "CONVERGED", "RunSpec", "Curve", "Claim", "Table", "Panel", "Study", "StudyOptions",
@@ -65,7 +67,7 @@ def wedge_beam(area: float, second_moment: float, *, rh: float = 0.4, rb: float 
     power-law index N = ``index``.
     """
     if in_plane not in ("Rh", "Rb"):
-        raise ValueError(f"in_plane must be 'Rh' or 'Rb', got {in_plane!r}")
+        raise CaseError("in_plane", in_plane, "must be 'Rh' or 'Rb'")
     depth, width = (rh, rb) if in_plane == "Rh" else (rb, rh)
     root, tip = (aluminium, CERAMIC) if case == 1 else (CERAMIC, aluminium)
     return Beam(length, TaperedSection(area, second_moment, depth, width), PowerLaw(root, tip, index), 5.0 / 6.0)
@@ -279,7 +281,7 @@ def max_rel_diff(a: Curve, b: Curve, quantity: str = "v_tip") -> float:
     if n == 0:
         return math.nan
     if not np.allclose(a.t[:n], b.t[:n]):
-        raise ValueError(f"curves {a.key} and {b.key} are not sampled at the same times")
+        raise CaseError("b", b.key, f"is not sampled at the times of curve {a.key!r}")
     x, y = getattr(a, quantity)[:n], getattr(b, quantity)[:n]
     ref = float(np.max(np.abs(y)))
     return float(np.max(np.abs(x - y))) / ref if ref > 0 else math.inf
@@ -288,20 +290,6 @@ def max_rel_diff(a: Curve, b: Curve, quantity: str = "v_tip") -> float:
 def peak(curve: Curve, quantity: str = "v_tip") -> float:
     """max_t |quantity| of ``curve``."""
     return curve.peak_v if quantity == "v_tip" else curve.peak_u
-
-
-def fmt(x: float, digits: int = 4) -> str:
-    """A number for the report: ``digits`` significant digits."""
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "—"
-    return f"{x:.{digits}g}"
-
-
-def pct(x: float, digits: int = 2) -> str:
-    """A fraction as a percentage for the report."""
-    if x is None or not math.isfinite(x):
-        return "—"
-    return f"{100 * x:.{digits}g} %"
 
 
 @dataclass(frozen=True)
@@ -370,12 +358,10 @@ def exudyn_crosscheck(rec: Recorder, reference: Curve, key: str, label: str, bea
 
 
 def crosscheck_table(checks) -> Table:
+    """The table of the Exudyn cross-checks ``checks`` (``None`` entries, checks not run, are left out)."""
     rows = tuple(c.row() for c in checks if c is not None)
     cols = ("case", "samtb_curve", "exudyn_curve", "exudyn_elements", "exudyn_step", "exudyn_converged",
             "exudyn_error_estimate", "max_abs_dv", "rms_dv", "rel_max_dv", "max_abs_du", "rel_max_du",
             "exudyn_wall_time")
-    return Table("Cross-check against the geometrically exact Exudyn beam (v_tip, u_tip)", cols, rows,
-                 "Exudyn: planar Simo–Reissner beam (`samtb.analysis.crosscheck`), refined (elements doubled, step halved) "
-                 "until the tip history changes by less than the stated tolerance of its peak; its remaining error "
-                 "(exudyn_error_estimate, m) is about a third of the last change (O(h²) convergence). SAMTB with "
-                 "rotary inertia, like the Exudyn beam. Differences in m; rel = max|Δ| / max|SAMTB|.")
+    text = texts("common")
+    return Table(text.fill("crosscheck.title"), cols, rows, text.fill("crosscheck.note"))

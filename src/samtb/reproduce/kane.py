@@ -40,13 +40,14 @@ import time
 import numpy as np
 
 from samtb.model.beam import Hub
-from samtb.solve.integrate import response_scales
 from samtb.model.equations import ModelOptions, build_model
 from samtb.model.motion import SpinUp
 from samtb.reproduce.common import (
     AGREE, CONVERGED, Claim, Curve, Panel, Recorder, RunSpec, Study, StudyOptions, Table, crosscheck_table,
-    exudyn_crosscheck, fmt, kane_beam, max_rel_diff, pct, run,
+    exudyn_crosscheck, kane_beam, max_rel_diff, run,
 )
+from samtb.reproduce.texts import texts
+from samtb.solve.integrate import response_scales
 
 __all__ = ["fig3", "first_order_history", "FIRST_ORDER_MODES", "SPEEDS", "RAMP_TIME", "DURATION", "MODE_LADDER", "QUICK_MODES", "CROSSCHECK_SPEEDS"]
 
@@ -72,8 +73,8 @@ def first_order_history(model, motion, duration: float, output_step: float, rtol
 
     .. math::
 
-        M_0\ddot q + \dot	heta\,G\,\dot q + (K + \dot	heta^2 S + \ddot	heta\,C)\,q
-        = -\ddot	heta\,m_0 - \dot	heta^2 f_0,
+        M_0\ddot q + \dot\theta\,G\,\dot q + (K + \dot\theta^2 S + \ddot\theta\,C)\,q
+        = -\ddot\theta\,m_0 - \dot\theta^2 f_0,
 
     where :math:`M_0` is the mass matrix at q = 0, :math:`K` the elastic stiffness, :math:`S` the centrifugal
     (geometric stiffening minus the in-plane softening) stiffness that the foreshortening term carries,
@@ -161,36 +162,12 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
     beam = kane_beam()
     props = beam.properties(np.zeros(1))
     slender = beam.length / math.sqrt(beam.section.second_moment / beam.section.area)
-    study = Study(
-        name="fig3",
-        title="Fig. 3 — Kane spin-up: SAMTB against the first-order hybrid-coordinate model of ref. [9]",
-        paper=("The slender uniform beam of Kane, Ryan & Banerjee (1987) is spun up by eq. 23 (T = 15 s) to "
-               "ω0 = 0.6, 2, 4, 8, 20 and 50 rad/s; SAMTB with 3 modes is compared with the hybrid-coordinate "
-               "model of ref. [9]. Claims: the maximum tip transverse deformations of the two agree at every "
-               "speed; shear has a very small effect on this slender beam; hence the model is correct."),
-        parameters=[
-            f"l = {beam.length:g} m, A = {beam.section.area:.4g} m², I = {beam.section.second_moment:.4g} m⁴, "
-            f"ρ = {beam.material.density:g} kg/m³, E = {beam.material.youngs_modulus:.4g} Pa, ν = "
-            f"{beam.material.poisson_ratio:g}, κ = 5/6, Rb = Rh = 1, hub radius 0 (slenderness l/r = {slender:.0f})",
-            f"motion: eq. 23, T = {RAMP_TIME:g} s, ω0 ∈ {{{', '.join(f'{w:g}' for w in speeds)}}} rad/s; "
-            f"0–{DURATION:g} s, output every {options.step:g} s",
-            f"EI = {props.bending_stiffness[0]:.5g} N m², ρA = {props.mass[0]:.5g} kg/m",
-        ],
-        choices=[
-            f"Time window 0–{DURATION:g} s (not printed): the ramp and as long again at constant speed.",
-            "SAMTB uses the default (polynomial) basis with the modes picked by a convergence scan "
-            f"({', '.join(map(str, MODE_LADDER))} modes until the tip history changes by < {CONVERGED:g} of its peak); "
-            "the paper's own 3 sine modes are shown beside it.",
-            "Ref. [9]'s model is taken as its first-order approximate coupling *equations* (linear in the elastic "
-            "coordinates, with the foreshortening's centrifugal stiffening): samtb's hybrid model linearised about "
-            f"the undeformed beam ({FIRST_ORDER_MODES} modes; its peak changes by < 1e-8 from 8 to 12 modes at ω0 = "
-            "50 rad/s). samtb's nonlinear `theory = \"hybrid\"` (the same kinematics in the full kinetic energy) is "
-            "shown too, with the same modes as SAMTB at that speed.",
-            "The Exudyn cross-check includes the section's rotary inertia, so it is compared with SAMTB with "
-            "`rotary_inertia = true` (negligible on this beam).",
-        ],
-        layout=(3, 2),
-    )
+    text = texts("fig3")
+    study = Study(name="fig3", **text.header(
+        beam=beam, slenderness=slender, ramp_time=RAMP_TIME, duration=DURATION, step=options.step,
+        speeds=", ".join(f"{w:g}" for w in speeds), bending_stiffness=props.bending_stiffness[0], mass=props.mass[0],
+        ladder=", ".join(map(str, MODE_LADDER)), converged=CONVERGED, first_order_modes=FIRST_ORDER_MODES),
+        layout=(3, 2))
     rec = Recorder(study, options, progress)
 
     def spec(prefix, label, w, theory="timoshenko", modes=5, basis="default", rotary=False):
@@ -260,7 +237,7 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
         if _key("exudyn", w) in study.curves:
             keys.append(_key("exudyn", w))
         study.panels.append(Panel(
-            f"ω0 = {w:g} rad/s", tuple(keys),
+            text.fill("panels.speed", omega=w), tuple(keys),
             styles={_key("samtb", w): dict(color="C0", lw=1.6, zorder=4, label=f"SAMTB ({chosen[w]} modes)"),
                     _key("paper3", w): dict(color="C0", lw=1.0, ls="--", label="SAMTB, 3 sine modes (paper)"),
                     _key("eb", w): dict(color="C2", lw=1.0, ls=":", label="Euler–Bernoulli (no shear)"),
@@ -289,15 +266,11 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
             "paper3_rel_max_diff": max_rel_diff(p3, s), "linear_status": lin.status,
             "linear_end": lin.t[-1], "linear_peak_v": lin.peak_v,
         })
-    study.tables.append(Table(
-        "Peaks and differences per speed (v_tip; rel. differences are max_t|Δv| / max_t|v_SAMTB|)",
-        tuple(rows[0]), tuple(rows),
-        "`hybrid_end`/`linear_end`: last time computed (30 s unless the model diverged). "
-        "`hybrid_diff_over_slope2` = relative peak difference / (peak v / l)²: the hybrid model truncates the "
-        "kinematics at relative order α², so this ratio should stay of order one."))
+    study.tables.append(Table(text.fill("tables.peaks.title"), tuple(rows[0]), tuple(rows),
+                              text.fill("tables.peaks.note")))
     if conv_rows:
-        study.tables.append(Table("Mode convergence of SAMTB (default basis)", tuple(conv_rows[0]), tuple(conv_rows),
-                                  "change_vs_previous = max_t |v_m − v_prev| / max_t |v_prev|."))
+        study.tables.append(Table(text.fill("tables.convergence.title"), tuple(conv_rows[0]), tuple(conv_rows),
+                                  text.fill("tables.convergence.note")))
     if checks:
         study.tables.append(crosscheck_table(checks))
 
@@ -305,13 +278,14 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
     by_w = {r["omega0"]: r for r in rows}
     agree = [w for w in speeds if abs(by_w[w]["first_order_rel_peak_diff"]) <= AGREE]
     diverged = [w for w in speeds if by_w[w]["hybrid_status"] != "ok"]
-    parts = [f"ω0 = {w:g}: {fmt(by_w[w]['samtb_peak_v'])} m vs {fmt(by_w[w]['first_order_peak_v'])} m "
-             f"({pct(by_w[w]['first_order_rel_peak_diff'])})" for w in speeds]
-    hparts = []
-    for w in speeds:
-        r = by_w[w]
-        hparts.append(f"{pct(r['hybrid_rel_peak_diff'])} (ω0 = {w:g})" if r["hybrid_status"] == "ok" else
-                      f"diverges at t = {r['hybrid_end']:.3g} s (ω0 = {w:g})")
+    claim = "claims.ref9"
+    peaks = "; ".join(text.fill(f"{claim}.peak", omega=w, samtb=by_w[w]["samtb_peak_v"],
+                                first_order=by_w[w]["first_order_peak_v"],
+                                difference=by_w[w]["first_order_rel_peak_diff"]) for w in speeds)
+    hybrid = ", ".join(
+        text.fill(f"{claim}.hybrid_ok", difference=by_w[w]["hybrid_rel_peak_diff"], omega=w)
+        if by_w[w]["hybrid_status"] == "ok" else text.fill(f"{claim}.hybrid_diverged", end=by_w[w]["hybrid_end"], omega=w)
+        for w in speeds)
     verdict = "holds" if len(agree) == len(speeds) else ("partly holds" if agree else "does not hold")
     departures = []
     for w in diverged:
@@ -320,28 +294,24 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
         off = np.flatnonzero(np.abs(h_c.v_tip - s_c.v_tip[:n]) > AGREE * s_c.peak_v)
         if off.size:
             i = int(off[0])
-            departures.append(f"at ω0 = {w:g} rad/s it leaves SAMTB (by > {pct(AGREE, 2)} of the peak) at "
-                              f"t = {h_c.t[i]:.3g} s, when |v| = {abs(s_c.v_tip[i]):.3g} m = "
-                              f"{pct(abs(s_c.v_tip[i]) / beam.length)} of l, and diverges at t = {h_c.t[-1]:.3g} s")
+            departures.append(text.fill(f"{claim}.departure", omega=w, agree=AGREE, time=h_c.t[i],
+                                        deflection=abs(s_c.v_tip[i]),
+                                        deflection_over_length=abs(s_c.v_tip[i]) / beam.length, end=h_c.t[-1]))
     study.claims.append(Claim(
-        "fig3", "The maximum tip transverse deformation of SAMTB agrees with the hybrid-coordinate model of "
-        "ref. [9] at every speed ω0 = 0.6–50 rad/s.", verdict,
-        f"Peak |v_tip|, SAMTB vs ref. [9]'s first-order equations: {'; '.join(parts)}. They agree within "
-        f"{pct(AGREE, 2)} at ω0 = {', '.join(f'{w:g}' for w in agree) or 'none'} rad/s; the first-order model "
-        "lags more as the deflection grows (it keeps only the linear part of the coupling). samtb's nonlinear "
-        f"'hybrid' theory differs from SAMTB by {', '.join(hparts)}"
-        + (f"; it fails at large deflection: {'; '.join(departures)}" if diverged else "")
-        + ": its difference grows like (v/l)², the order of the terms its kinematics truncate.",
+        "fig3", text.fill(f"{claim}.statement"), verdict,
+        text.fill(f"{claim}.evidence", peaks=peaks, agree=AGREE, hybrid=hybrid,
+                  agreeing=", ".join(f"{w:g}" for w in agree) or text.fill(f"{claim}.none"),
+                  failure=text.fill(f"{claim}.failure", departures="; ".join(departures)) if diverged else ""),
         {**{f"rel_peak_diff_{w:g}": by_w[w]["first_order_rel_peak_diff"] for w in speeds},
          **{f"hybrid_rel_peak_diff_{w:g}": by_w[w]["hybrid_rel_peak_diff"] for w in speeds}}))
 
     eb = {w: by_w[w]["eb_rel_max_diff"] for w in speeds}
     worst = max(eb.values())
+    claim = "claims.shear"
     study.claims.append(Claim(
-        "fig3", "Shear has a very small effect on this slender beam.",
-        "holds" if worst <= AGREE else "does not hold",
-        f"max_t |v_SAMTB − v_EB| / max|v_SAMTB| = {', '.join(f'{fmt(v, 2)} (ω0 = {w:g})' for w, v in eb.items())}; "
-        f"worst {fmt(worst, 2)}, far below the {pct(AGREE, 2)} of a visible difference.",
+        "fig3", text.fill(f"{claim}.statement"), "holds" if worst <= AGREE else "does not hold",
+        text.fill(f"{claim}.evidence", worst=worst, agree=AGREE,
+                  effects=", ".join(text.fill(f"{claim}.effect", effect=v, omega=w) for w, v in eb.items())),
         {f"shear_effect_{w:g}": v for w, v in eb.items()}))
 
     lin = {w: study.curves[_key("linear", w)] for w in speeds}
@@ -349,37 +319,32 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
     div_all = all(not lin[w].ok for w in above7)
     below = [w for w in speeds if w < omega1]
     bounded_below = bool(below) and all(lin[w].ok for w in below)
-    ev = (f"The linear model diverges at ω0 = {', '.join(f'{w:g} (t = {lin[w].t[-1]:.3g} s)' for w in speeds if not lin[w].ok)}"
-          f" and stays bounded at ω0 = {', '.join(f'{w:g}' for w in speeds if lin[w].ok) or 'none'}. Its first "
-          f"bending frequency is ω1 = {omega1:.4f} rad/s (closed form 3.516 √(EI/ρAl⁴) = {closed:.4f}): "
-          "without dynamic stiffening the in-plane stiffness K − Ω²M vanishes at Ω = ω1")
-    if bracket:
-        ev += "; " + ", ".join(f"at ω0 = {f:g} ω1 it {'stays bounded' if c.ok else f'diverges (t = {c.t[-1]:.3g} s)'}"
-                               for f, c in bracket.items())
-    ev += ". So the divergence starts at ω0 ≈ ω1 ≈ 2.9 rad/s, well below 7 rad/s."
+    claim = "claims.linear"
+    runs = ", ".join(text.fill(f"{claim}.bracket_bounded", factor=f) if c.ok else
+                     text.fill(f"{claim}.bracket_diverged", factor=f, end=c.t[-1]) for f, c in bracket.items())
     ok_bracket = (not bracket) or (bracket[THRESHOLD_FACTORS[0]].ok and not bracket[THRESHOLD_FACTORS[1]].ok)
     study.claims.append(Claim(
-        "fig3", "(Kane et al. 1987, quoted by the issue) A linear (zero-order) model diverges on this spin-up at "
-                "ω0 ≳ 7 rad/s: dynamic stiffening is essential.",
-        "holds" if div_all and ok_bracket and bounded_below else "does not hold", ev,
+        "fig3", text.fill(f"{claim}.statement"),
+        "holds" if div_all and ok_bracket and bounded_below else "does not hold",
+        text.fill(f"{claim}.evidence", omega1=omega1, closed=closed,
+                  diverging=", ".join(text.fill(f"{claim}.diverges", omega=w, end=lin[w].t[-1])
+                                      for w in speeds if not lin[w].ok),
+                  bounded=", ".join(f"{w:g}" for w in speeds if lin[w].ok) or text.fill(f"{claim}.none"),
+                  bracket=text.fill(f"{claim}.bracket", runs=runs) if bracket else ""),
         {"omega1": omega1, "omega1_closed_form": closed,
          **{f"linear_end_{w:g}": float(lin[w].t[-1]) for w in speeds}}))
 
     valid = [c for c in checks if c is not None]
+    claim = "claims.correct"
     if valid:
         worst = max(c.rel_max for c in valid)
         study.claims.append(Claim(
-            "fig3", "The SAMTB model is correct (the paper's conclusion from Fig. 3).",
-            "holds" if worst <= AGREE else "does not hold",
-            "Against the geometrically exact Exudyn beam (no modal truncation, no floating frame): "
-            + "; ".join(f"{c.label}: max|Δv| = {fmt(c.max_abs, 3)} m = {pct(c.rel_max, 2)} of the peak, "
-                        f"RMS {fmt(c.rms, 3)} m (Exudyn error ≈ {fmt(c.exudyn_error, 2)} m)" for c in valid) + ".",
+            "fig3", text.fill(f"{claim}.statement"), "holds" if worst <= AGREE else "does not hold",
+            text.fill(f"{claim}.evidence", checks="; ".join(text.fill(f"{claim}.check", check=c) for c in valid)),
             {f"exudyn_rel_max_{i}": c.rel_max for i, c in enumerate(valid)}))
     else:
-        study.claims.append(Claim("fig3", "The SAMTB model is correct (the paper's conclusion from Fig. 3).",
-                                  "not checked", "The Exudyn cross-check was not run (quick mode or no exudyn)."))
-    study.notes.append(
-        "The paper's own setting (3 sine modes) differs from the converged SAMTB solution by "
-        + ", ".join(f"{pct(by_w[w]['paper3_rel_max_diff'])} (ω0 = {w:g})" for w in speeds)
-        + " of the peak: 3 modes suffice for the peak up to moderate speed, not for the high-speed runs.")
+        study.claims.append(Claim("fig3", text.fill(f"{claim}.statement"), "not checked",
+                                  text.fill(f"{claim}.not_checked")))
+    study.notes.append(text.fill("notes.paper_basis", differences=", ".join(
+        text.fill("notes.paper_basis_speed", difference=by_w[w]["paper3_rel_max_diff"], omega=w) for w in speeds)))
     return rec.finish()

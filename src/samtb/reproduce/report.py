@@ -15,27 +15,32 @@ For a study ``figN`` in directory ``DIR``:
 :func:`assemble_report` then (re)writes ``DIR/report.md`` from every ``figN.md``
 and ``tableN.md`` present in ``DIR`` (so figures reproduced one at a time
 accumulate into one report), ending with the closing note: every claim with
-its verdict and the measured numbers. Every file is written atomically.
+its verdict and the measured numbers. Every file is written atomically; the CSV files through
+:func:`samtb.common.files.write_csv` (its one number format), the markdown tables with 6
+significant digits (display, not data). The order of the report is that of
+:data:`samtb.reproduce.TARGETS`.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
+import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
-from samtb.common.files import atomic_write
+from samtb.common.files import atomic_write, write_csv
+from samtb.reproduce import FIGURES, TABLES, TARGETS
 from samtb.reproduce.common import AGREE, CLEAR, CONVERGED, Study, Table
+from samtb.reproduce.texts import texts
 
-__all__ = ["write_study", "assemble_report", "write_table_claims", "FIGURE_ORDER", "TABLE_ORDER"]
+__all__ = ["write_study", "assemble_report", "write_table_claims", "write_curves_csv", "write_figure_summary_csv",
+           "FIGURE_ORDER", "TABLE_ORDER"]
 
-FIGURE_ORDER = ("fig3", "fig5", "fig6", "fig7", "fig8", "fig9")
-TABLE_ORDER = ("table1", "table2", "table3")
+FIGURE_ORDER = tuple(FIGURES)
+TABLE_ORDER = tuple(TABLES)
 QUANTITY = {"v_tip": ("tip transverse deformation", "v"), "u_tip": ("tip axial deformation", "u")}
 
 
@@ -45,7 +50,7 @@ def _text(path: Path, text: str) -> Path:
 
 
 def _cell(v) -> str:
-    """A table/CSV cell: numbers to 6 significant digits, NaN/None as an empty cell (no NaN in any file)."""
+    """A markdown table cell: numbers to 6 significant digits, NaN/None as an empty cell (no NaN in any file)."""
     if v is None:
         return ""
     if isinstance(v, (bool, np.bool_)):
@@ -119,29 +124,27 @@ def draw(study: Study, path: Path) -> Path:
 # --------------------------------------------------------------------------------------------- CSV
 def write_curves_csv(study: Study, path: Path) -> Path:
     """All curves of ``study`` in long format: curve, source, t [s], v_tip [m], u_tip [m]."""
-    def write(tmp):
-        with open(tmp, "w", newline="") as fh:
-            fh.write("curve,source,t,v_tip,u_tip\n")
-            for c in study.curves.values():
-                for t, v, u in zip(c.t, c.v_tip, c.u_tip):
-                    fh.write(f"{c.key},{c.source},{t:.10g},{v:.10g},{u:.10g}\n")
-    return atomic_write(path, write)
+    rows = ((c.key, c.source, t, v, u) for c in study.curves.values() for t, v, u in zip(c.t, c.v_tip, c.u_tip))
+    return write_csv(path, ("curve", "source", "t", "v_tip", "u_tip"), rows)
 
 
-def write_summary_csv(study: Study, path: Path) -> Path:
-    """One row per curve: key, label, source, status, parameters, peaks, cost (NaN as empty cells)."""
+def write_figure_summary_csv(study: Study, path: Path) -> Path:
+    """One row per curve: key, label, source, status, parameters, peaks, cost (NaN as empty cells).
+
+    The columns are the union of the curves' summary keys, in order of first appearance.
+    """
     rows = [c.summary() for c in study.curves.values()]
     cols: list[str] = []
     for r in rows:
         cols.extend(k for k in r if k not in cols)
+    return write_csv(path, cols, ([r.get(c) for c in cols] for r in rows))
 
-    def write(tmp):
-        with open(tmp, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(cols)
-            for r in rows:
-                w.writerow([_cell(r.get(c)) for c in cols])
-    return atomic_write(path, write)
+
+def write_summary_csv(study: Study, path: Path) -> Path:
+    """Deprecated name of :func:`write_figure_summary_csv` (``samtb.sweep`` has its own ``write_summary_csv``)."""
+    warnings.warn("samtb.reproduce.report.write_summary_csv is deprecated: use write_figure_summary_csv",
+                  DeprecationWarning, stacklevel=2)
+    return write_figure_summary_csv(study, path)
 
 
 # -------------------------------------------------------------------------------------------- text
@@ -149,7 +152,7 @@ def section(study: Study) -> str:
     """The markdown section of ``study`` (its heading is level 2)."""
     out = [f"## {study.title}", ""]
     if study.quick:
-        out += ["*Quick run: coarse output step, no convergence scans, sensitivity runs or Exudyn cross-check.*", ""]
+        out += [texts("report").fill("quick"), ""]
     out += [f"**What the paper shows and claims.** {study.paper}", "", "**Parameters used.**", ""]
     out += [f"- {p}" for p in study.parameters]
     out += ["", "**Where the paper is silent: our choices.**", ""]
@@ -189,7 +192,7 @@ def write_study(study: Study, directory) -> dict[str, Path]:
     paths = {
         "png": draw(study, d / f"{study.name}.png"),
         "csv": write_curves_csv(study, d / f"{study.name}.csv"),
-        "summary": write_summary_csv(study, d / f"{study.name}_summary.csv"),
+        "summary": write_figure_summary_csv(study, d / f"{study.name}_summary.csv"),
         "md": _text(d / f"{study.name}.md", section(study)),
     }
     claims = {"name": study.name, "title": study.title, "quick": study.quick, "wall_time": study.wall_time,
@@ -203,16 +206,15 @@ def write_study(study: Study, directory) -> dict[str, Path]:
 def table_claims(t) -> dict:
     """Verdicts on a reproduced table (:class:`samtb.reproduce.tables.TableReproduction`), computed from its rows."""
     rows = t.rows
+    text = texts(t.name)
     if t.name == "table1":
         # a printed 5-decimal value is right when it is within half a unit of its last digit of the exact one
         err = [r["paper"] - r["exact"] for r in rows]
         ok = sum(abs(e) <= 5e-6 for e in err)
-        claims = [{"figure": "table1", "statement": "Table 1: the SAMTB first frequencies 18.97367, 22.44673, 25.92167 "
-                   "of three uniform FGM beams (polynomial ρ, E).",
+        claims = [{"figure": "table1", "statement": text.fill("claims.frequencies.statement"),
                    "verdict": "holds" if ok == len(err) else ("partly holds" if ok else "does not hold"),
-                   "evidence": "Printed minus exact (semi-inverse solutions, ω² = 360, 504, 672; samtb reproduces "
-                               "them to 1e-9): " + ", ".join(f"{e:+.2g}" for e in err)
-                               + f"; {ok} of {len(err)} correct to the printed digits. See the Table 1 section.",
+                   "evidence": text.fill("claims.frequencies.evidence", errors=", ".join(f"{e:+.2g}" for e in err),
+                                         correct=ok, cells=len(err)),
                    "numbers": {"printed_minus_exact": err}}]
     elif t.name == "table2":
         claims = []
@@ -223,24 +225,21 @@ def table_claims(t) -> dict:
                     errors[r["interpretation"]] = max(errors.get(r["interpretation"], 0.0), abs(r["rel_diff"]))
             stated = min((e, i) for i, e in errors.items() if i.startswith("stated"))
             best = min((e, i) for i, e in errors.items())
-            col = "paper's SAMTB column" if source == "SAMTB" else "reference column (ref. [20])"
+            column = text.fill("claims.column.samtb" if source == "SAMTB" else "claims.column.reference")
             # the claim is about the stated beam: it holds if the stated beam reproduces the column to 1e-3
             verdict = ("holds" if stated[0] <= 1e-3 else
                        "partly holds" if best[0] <= 1e-3 or stated[0] <= 0.05 else "does not hold")
-            claims.append({"figure": "table2", "statement": f"Table 2: the {col} for the Rh = Rb = 0.8 wedge "
-                           "Timoshenko beam, λ = 0–8.", "verdict": verdict,
-                           "evidence": f"The stated wedge (best reading: {stated[1][len('stated: '):]}) misses the "
-                                       f"column by up to {stated[0]:.2g}; the best interpretation tried ({best[1]}) by "
-                                       f"{best[0]:.2g}. See the Table 2 section.",
+            claims.append({"figure": "table2", "statement": text.fill("claims.column.statement", column=column),
+                           "verdict": verdict,
+                           "evidence": text.fill("claims.column.evidence", stated=stated[1][len("stated: "):],
+                                                 stated_error=stated[0], best=best[1], best_error=best[0]),
                            "numbers": {"stated_worst_rel_diff": stated[0], "best_worst_rel_diff": best[0]}})
     else:
         verdicts = [r.get("verdict", "") for r in rows]
         good = sum(v == "reproduced" for v in verdicts)
-        claims = [{"figure": "table3", "statement": "Table 3: first frequencies of four tapered FGM beams, σ = 0–2, "
-                   "λ = 2, 5, 10 (48 cells).",
+        claims = [{"figure": "table3", "statement": text.fill("claims.frequencies.statement"),
                    "verdict": "holds" if good == len(rows) else ("partly holds" if good else "does not hold"),
-                   "evidence": f"{good} of {len(rows)} cells reproduced (chordwise EB, Rb cubed, 'σ = 0' read as "
-                               "0.05); the others are listed in the Table 3 section.",
+                   "evidence": text.fill("claims.frequencies.evidence", reproduced=good, cells=len(rows)),
                    "numbers": {"reproduced": good, "cells": len(rows)}}]
     return {"name": t.name, "claims": claims}
 
@@ -264,32 +263,32 @@ def assemble_report(directory, *, command: str = "samtb reproduce", wall_time: f
             claims.extend(json.loads(p.read_text(encoding="utf-8"))["claims"])
     counts = {v: sum(c["verdict"] == v for c in claims) for v in ("holds", "partly holds", "does not hold",
                                                                     "not checked")}
-    out = ["# Reproduction of *Dynamic modeling and simulation of rotating FGM tapered beams with shear effect*", "",
-           f"Written by `{command}` (samtb {__version__}), {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC"
-           + (f", in {wall_time:.0f} s" if wall_time is not None else "") + ".", "",
-           "Each section states the paper's claim, the parameters used, what we chose where the paper is silent, "
-           "our result, and a verdict computed from the numbers shown. Words of the paper are judged with fixed "
-           f"thresholds: curves *agree* when they differ by at most {100 * AGREE:g} % of the peak (a line width on "
-           f"the paper's plots), are *clearly different* from {100 * CLEAR:g} %; a modal solution is *converged* "
-           f"when more modes change it by less than {CONVERGED:g} of the peak. Deformations are the tip's, in the "
-           "frame turning with the hub (v transverse, positive in the direction of rotation; u axial).", "",
-           f"Verdicts: {counts['holds']} hold, {counts['partly holds']} partly hold, {counts['does not hold']} do not "
-           f"hold" + (f", {counts['not checked']} not checked" if counts["not checked"] else "") + ".", "",
+    text = texts("report")
+    duration = text.fill("duration", wall_time=wall_time) if wall_time is not None else ""
+    unchecked = text.fill("unchecked", count=counts["not checked"]) if counts["not checked"] else ""
+    out = [text.fill("title"), "",
+           text.fill("written", command=command, version=__version__, date=datetime.now(timezone.utc),
+                     duration=duration), "",
+           text.fill("intro", agree_percent=100 * AGREE, clear_percent=100 * CLEAR, converged=CONVERGED), "",
+           text.fill("verdicts", holds=counts["holds"], partly=counts["partly holds"], fails=counts["does not hold"],
+                     unchecked=unchecked), "",
            "Contents: " + ", ".join(f"[{n}](#{n})" for n in figs + tabs) + ", [closing note](#closing-note).", ""]
     for n in figs:
         out += [f'<a id="{n}"></a>', "", (d / f"{n}.md").read_text(encoding="utf-8"), ""]
     for n in tabs:
-        text = (d / f"{n}.md").read_text(encoding="utf-8")
-        text = "\n".join(("#" + line if line.startswith("#") else line) for line in text.splitlines())
-        out += [f'<a id="{n}"></a>', "", text, "", f"Data: `{n}.csv`.", ""]
-    out += ['<a id="closing-note"></a>', "", "## Closing note: every claim and our verdict", ""]
+        table = (d / f"{n}.md").read_text(encoding="utf-8")
+        table = "\n".join(("#" + line if line.startswith("#") else line) for line in table.splitlines())
+        out += [f'<a id="{n}"></a>', "", table, "", f"Data: `{n}.csv`.", ""]
+    out += ['<a id="closing-note"></a>', "", text.fill("closing"), ""]
     if not claims:
-        out += ["No study in this directory."]
+        out += [text.fill("empty")]
     current = None
     for c in claims:
         if c["figure"] != current:
             current = c["figure"]
-            out += ["", f"**{current.replace('fig', 'Fig. ').replace('table', 'Table ')}**", ""]
+            label = (TARGETS[current].label if current in TARGETS
+                     else current.replace("fig", "Fig. ").replace("table", "Table "))
+            out += ["", f"**{label}**", ""]
         out += [f"- *{c['statement']}* — **{c['verdict']}**. {c['evidence']}"]
     out += [""]
     return _text(d / "report.md", "\n".join(out))

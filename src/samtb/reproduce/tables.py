@@ -22,6 +22,8 @@ from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Polynomial
 from samtb.model.sections import TaperedSection
 from samtb.analysis.vibration import bending_problem
+from samtb.common.files import atomic_write, write_csv
+from samtb.reproduce.texts import texts
 
 __all__ = ["TableReproduction", "table1", "table2", "table3", "TABLES", "write_table"]
 
@@ -97,27 +99,9 @@ def table1() -> TableReproduction:
                          exact=np.sqrt(w2), paper=samtb_p, ref21=r21, ref19=r19, samtb=conv,
                          rel_diff=_rel(conv, samtb_p), samtb_paper_basis=sine,
                          rel_diff_paper_basis=_rel(sine, samtb_p)))
-    r = rows
-    note = f"""# Table 1 — uniform FGM beams, first frequency
-
-**Interpretation that reproduces it.** Non-rotating (lambda = 0) Euler–Bernoulli bending of uniform beams
-with rho = sum a_i xi^i, E = sum b_i xi^i (read the second printed "b5 = 1" of beam 3 as b6). These are
-semi-inverse (Elishakoff-type) beams whose exact first mode is w = 6xi^2 - 4xi^3 + xi^4 with
-omega^2 = 360, 504, 672 (MODEL.md §6): exact omega = {r[0]['exact']:.5f}, {r[1]['exact']:.5f}, {r[2]['exact']:.5f}.
-samtb (default basis, {CONVERGED_MODES} modes) gives {r[0]['samtb']:.8f}, {r[1]['samtb']:.8f}, {r[2]['samtb']:.8f}.
-
-**Printed cells.**
-- Beam 1: SAMTB {r[0]['paper']} is exact (rel. diff {r[0]['rel_diff']:+.1e}).
-- Beams 2 and 3: SAMTB {r[1]['paper']} and {r[2]['paper']} are *below* the exact values by
-  {1 - r[1]['paper'] / r[1]['exact']:.1e} and {1 - r[2]['paper'] / r[2]['exact']:.1e} (relative). A Rayleigh–Ritz solution is an upper bound:
-  the paper's own sine basis with {PAPER_MODES} modes gives {r[0]['samtb_paper_basis']:.5f}, {r[1]['samtb_paper_basis']:.5f},
-  {r[2]['samtb_paper_basis']:.5f}, all above the exact values. So no truncation of the stated problem yields these
-  cells, and rotation cannot lower them (it stiffens). They are wrong in the 4th–5th significant digit.
-- Ref.[19]'s column equals the exact values to every printed digit ({r[1]['ref19']}, {r[2]['ref19']});
-  Ref.[21]'s column ({r[1]['ref21']}, {r[2]['ref21']}) is lower still.
-- Beam 1 with the {PAPER_MODES}-sine basis gives {r[0]['samtb_paper_basis']:.5f}, not the printed 18.97367: Table 1
-  was not computed with the basis of Table 3 (below) either.
-"""
+    note = texts("table1").fill("note", rows=rows, converged_modes=CONVERGED_MODES, paper_modes=PAPER_MODES,
+                                below_2=1 - rows[1]["paper"] / rows[1]["exact"],
+                                below_3=1 - rows[2]["paper"] / rows[2]["exact"])
     cols = ("beam", "a", "b", "lam", "exact", "paper", "ref21", "ref19", "samtb", "rel_diff",
             "samtb_paper_basis", "rel_diff_paper_basis")
     return TableReproduction("table1", cols, tuple(rows), note)
@@ -171,27 +155,15 @@ def table2() -> TableReproduction:
     flap_steps = [np.diff(values[c[0]])[0] for c in TABLE2_CASES if c[3] == "flapwise"]
     wedge_fl = values[TABLE2_CASES[1][0]]
     others = np.max(np.abs(sam[1:] / ref[1:] - 1))
-    note = f"""# Table 2 — "wedge" Timoshenko beam, Rh = Rb = 0.8, E = 3.059 G, sigma = 0
-
-The paper prints no slenderness; samtb uses S = l/sqrt(I0/A0) = {TABLE2_SLENDERNESS:g}, E/(kappa G) = {TABLE2_MODULUS_RATIO}.
-
-**Interpretation that reproduces Ref.[20]'s column.** A *uniform* flapwise Timoshenko beam of slenderness 30
-with rotary inertia and its centrifugal term (MODEL.md §6): {', '.join(f'{x:.4f}' for x in uni)} against
-{', '.join(f'{x:.4f}' for x in ref)}, worst relative difference {worst_ref:.1e} (at lambda = 1). Fitting S to
-lambda = 0 gives S = {fits['ref20-uniform'][0]:.2f} and a worst difference of {fits['ref20-uniform'][1]:.1e}: Ref.[20]'s
-numbers carry ~5e-4 of method error. At lambda = 0 the exact (transfer-matrix) value for S = 30 is 3.47984
-(tests/test_vibration.py), so the printed 3.4804 is 1.6e-4 high. The stated 0.8 wedge does not match:
-flapwise it gives {', '.join(f'{x:.4f}' for x in wedge_fl)}.
-
-**The paper's SAMTB column is reproduced by no interpretation tried** (uniform or wedge; chordwise or
-flapwise; with or without rotary inertia; any slenderness). Fitting S to its lambda = 0 cell leaves errors of
-{fits['samtb-uniform'][1]:.1%} (uniform, S = {fits['samtb-uniform'][0]:.1f}) and {fits['samtb-wedge'][1]:.1%}
-(wedge, S = {fits['samtb-wedge'][0]:.1f}). Its first step, lambda 0 -> 1, is {steps_paper:.4f} where the flapwise models give
-{min(flap_steps):.4f}–{max(flap_steps):.4f}: the lambda = 0 cell (3.3566) is inconsistent with the rest of its own column. The other
-cells lie within {others:.1%} of Ref.[20]'s, which is all the paper claims ("basically agree"). Being chordwise, the
-paper's own bending-only model gives {values[TABLE2_CASES[0][0]][-1]:.4f} at lambda = 8, far from the printed 9.1476:
-the table's SAMTB column is not the chordwise model of eqs. 31–34.
-"""
+    note = texts("table2").fill(
+        "note", slenderness=TABLE2_SLENDERNESS, modulus_ratio=TABLE2_MODULUS_RATIO, worst_reference=worst_ref,
+        uniform=", ".join(f"{x:.4f}" for x in uni), reference=", ".join(f"{x:.4f}" for x in ref),
+        wedge_flapwise=", ".join(f"{x:.4f}" for x in wedge_fl),
+        fit_reference=fits["ref20-uniform"][0], fit_reference_error=fits["ref20-uniform"][1],
+        fit_uniform=fits["samtb-uniform"][0], fit_uniform_error=fits["samtb-uniform"][1],
+        fit_wedge=fits["samtb-wedge"][0], fit_wedge_error=fits["samtb-wedge"][1], first_step=steps_paper,
+        flapwise_step_min=min(flap_steps), flapwise_step_max=max(flap_steps), others=others,
+        chordwise_at_8=values[TABLE2_CASES[0][0]][-1])
     cols = ("source", "interpretation", "depth_ratio", "width_ratio", "slenderness", "modulus_ratio", "plane",
             "rotary_inertia", "lam", "paper", "samtb", "rel_diff")
     return TableReproduction("table2", cols, tuple(rows), note)
@@ -239,44 +211,22 @@ def table3() -> TableReproduction:
     sig0_err = max(abs(x["rel_diff_sigma_as_printed"]) for x in sig0)
     one_one = [x for x in good if (x["Rh"], x["Rb"]) == (1.0, 1.0)]
 
-    def cell(x):
-        return (f"sigma = {x['sigma']:g}, lambda = {x['lam']:g}, (Rh, Rb) = ({x['Rh']:g}, {x['Rb']:g}): printed "
-                f"{x['paper']:.4f}, samtb {x['samtb']:.4f} ({x['rel_diff']:+.1e})")
-
+    text = texts("table3")
     by_row = {}
     for x in wrong:
         by_row.setdefault((x["sigma"], x["lam"]), []).append(x)
     wrong_lines = "\n".join(
-        f"- sigma = {s:g}, lambda = {l:g}: " + "; ".join(
-            f"({x['Rh']:g}, {x['Rb']:g}) {x['paper']:.4f} vs {x['samtb']:.4f} ({x['rel_diff']:+.2%})" for x in xs)
-        for (s, l), xs in sorted(by_row.items()))
-    note = f"""# Table 3 — first frequency of four tapered FGM beams (a0 = 1; b = 26, 16, 6, -4, 1)
-
-**Interpretation that reproduces it.** The bending-only *chordwise* Euler–Bernoulli problem (paper eqs. 31–34,
-with the -lambda^2 int rho A psi^2 softening) with the stiffness taper exactly as eq. 33 prints it,
-I/I0 = (1 - xi + xi Rb)^3 (1 - xi + xi Rh): the cubed, in-plane dimension is the one the paper calls
-*width* (case file: `depth_ratio = Rb`, `width_ratio = Rh`). {len(good)} of {len(r)} cells are reproduced to
-1.5e-4 (1.5 units of the last printed digit) and {len(last)} to within 1e-3.
-- The printed "sigma = 0" row is sigma = {TABLE3_SIGMA0}: fitting the hub radius to its lambda = 2 and 10 cells
-  gives sigma = {fit.mean():.4f} +- {fit.std():.4f} (over {fit.size} cells), while sigma = 0 misses them by up to
-  {sig0_err:.1e}.
-- The Rh = Rb = 1 column was computed with the paper's sine basis and about {PAPER_MODES} modes: it sits above the
-  converged value (e.g. 19.0013 vs {[x for x in r if x['sigma'] == 0 and x['lam'] == 2][0]['samtb']:.4f}) and the
-  {PAPER_MODES}-sine value matches it ({len(one_one)} of its cells reproduced); in the tapered columns the basis
-  error is below the printed digits.
-- Cubing the other dimension (Rh, `depth_ratio = Rh`) misses the (0.8, 0.6) and (0.4, 0.2) columns by a median
-  {alt_err:.1%}: the paper's Table 3 and its Fig. 6 (where Rh dominates the tip response) use different in-plane
-  dimensions.
-
-**Printed cells that are wrong** ({len(wrong)}; evidence: no consistent sigma or lambda reproduces them, while
-the neighbouring rows and columns agree to the last digit):
-{wrong_lines}
-
-The lambda = 5 rows are wrong in every sigma > 0 (and in three of four columns at sigma = 0); the sigma = 0.5,
-lambda = 2 row is wrong in every column; the cell sigma = 2, lambda = 2, Rh = Rb = 1 repeats the sigma = 1 value
-19.1564 (a copy error; it should be {[x for x in r if x['sigma'] == 2 and x['lam'] == 2][0]['samtb']:.4f}).
-{('Cells off in the last digit only: ' + '; '.join(cell(x) for x in last) + '.') if last else ''}
-"""
+        text.fill("wrong_row", sigma=sigma, lam=lam, cells="; ".join(text.fill("wrong_cell", **x) for x in xs))
+        for (sigma, lam), xs in sorted(by_row.items()))
+    last_digit_cells = (text.fill("last_digit_cells", cells="; ".join(text.fill("cell", **x) for x in last))
+                        if last else "")
+    note = text.fill(
+        "note", reproduced=len(good), cells=len(r), last_digit=len(last), sigma0=TABLE3_SIGMA0, fit_mean=fit.mean(),
+        fit_std=fit.std(), fit_cells=fit.size, sigma0_error=sig0_err, paper_modes=PAPER_MODES,
+        uniform_converged=[x for x in r if x["sigma"] == 0 and x["lam"] == 2][0]["samtb"],
+        uniform_reproduced=len(one_one), cube_on_rh_error=alt_err, wrong=len(wrong), wrong_lines=wrong_lines,
+        copy_error_converged=[x for x in r if x["sigma"] == 2 and x["lam"] == 2][0]["samtb"],
+        last_digit_cells=last_digit_cells)
     cols = ("sigma", "sigma_used", "lam", "Rh", "Rb", "depth_ratio", "width_ratio", "paper", "samtb", "rel_diff",
             "samtb_paper_basis", "rel_diff_paper_basis", "samtb_sigma_as_printed", "rel_diff_sigma_as_printed",
             "samtb_cube_on_Rh", "rel_diff_cube_on_Rh", "verdict")
@@ -287,24 +237,8 @@ TABLES = {"table1": table1, "table2": table2, "table3": table3}
 
 
 def write_table(t: TableReproduction, directory) -> tuple[Path, Path]:
-    """Write ``DIR/<name>.csv`` and ``DIR/<name>.md`` atomically."""
-    from samtb.common.files import atomic_write
-
+    """Write ``DIR/<name>.csv`` (:func:`samtb.common.files.write_csv`) and ``DIR/<name>.md``, atomically."""
     directory = Path(directory)
-
-    def fmt(v):
-        if isinstance(v, str):
-            return '"' + v.replace('"', '""') + '"' if ("," in v or '"' in v) else v
-        if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
-            return str(int(v))
-        return f"{float(v):.10g}"
-
-    def write_csv(tmp):
-        with open(tmp, "w") as fh:
-            fh.write(",".join(t.columns) + "\n")
-            for row in t.rows:
-                fh.write(",".join(fmt(row[c]) for c in t.columns) + "\n")
-
-    csv = atomic_write(directory / f"{t.name}.csv", write_csv)
-    md = atomic_write(directory / f"{t.name}.md", lambda tmp: Path(tmp).write_text(t.note))
+    csv = write_csv(directory / f"{t.name}.csv", t.columns, ([row[c] for c in t.columns] for row in t.rows))
+    md = atomic_write(directory / f"{t.name}.md", lambda tmp: Path(tmp).write_text(t.note, encoding="utf-8"))
     return csv, md

@@ -1,6 +1,6 @@
 """Reproduction of the paper's Tables 1–3 (samtb.reproduce.tables) and the vibration command line.
 
-The references are the printed cells of the seed paper (transcribed in samtb/tables.py from
+The references are the printed cells of the seed paper (transcribed in samtb/reproduce/tables.py from
 seed/000_8ea045628f8fd608.txt, Tables 1–3) and the closed forms of MODEL.md §6.
 """
 
@@ -17,7 +17,7 @@ from click.testing import CliRunner
 from samtb.cli import main
 from samtb.reproduce.tables import TABLE2_REF20, table1, table2, table3
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 
 

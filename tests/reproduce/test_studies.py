@@ -174,3 +174,22 @@ def test_reproduce_bad_target_and_output(tmp_path):
 
 def test_every_figure_target_is_registered():
     assert set(FIGURES) == {"fig3", "fig5", "fig6", "fig7", "fig8", "fig9"}
+
+
+def test_registry_builds_the_choices_and_groups():
+    """One registry (samtb.reproduce.TARGETS): the figure and table maps, the report order, the command's
+    choices and the group expansions all come from it; an unknown target is a CaseError naming the argument."""
+    from samtb.cli.reproduce import TARGETS as CLI_CHOICES
+    from samtb.common.errors import CaseError
+    from samtb.reproduce import CHOICES, TABLES, TARGETS, expand
+    from samtb.reproduce.report import FIGURE_ORDER, TABLE_ORDER
+
+    assert tuple(FIGURES) == FIGURE_ORDER and tuple(TABLES) == TABLE_ORDER
+    assert set(FIGURES) | set(TABLES) == set(TARGETS)
+    assert CLI_CHOICES == CHOICES and set(CHOICES) == set(TARGETS) | {"tables", "figures", "all"}
+    assert expand("all") == (list(TABLE_ORDER), list(FIGURE_ORDER))
+    assert expand("figures") == ([], list(FIGURE_ORDER)) and expand("fig6") == ([], ["fig6"])
+    assert expand("tables") == (list(TABLE_ORDER), []) and expand("table2") == (["table2"], [])
+    with pytest.raises(CaseError) as err:
+        expand("fig4")
+    assert err.value.key == "target"
