@@ -23,6 +23,10 @@ What the paper leaves out, and what we take (each is stated in the report):
   with Rb ∈ {0.2, …, 1}: from the base wedge to a uniform dimension.
 * **Fig. 8's index**: N = 1, as Fig. 5; sensitivity to N and to ρa = 2700 kg/m³ computed.
 * **Fig. 9's section**: section (1), the one of Figs. 6 and 7.
+
+The words of the report (claims, evidence, notes, captions) are templates in ``claims/fgm.toml`` and
+``claims/fig5.toml`` … ``claims/fig9.toml`` (:mod:`samtb.reproduce.texts`), filled with the numbers
+computed here.
 """
 
 from __future__ import annotations
@@ -383,8 +387,8 @@ def fig8(options: StudyOptions = StudyOptions(), progress=None) -> Study:
         for n in (0.5, 2.0, 5.0):
             p = [rec.run(_spec(f"sens_N{n:g}_case{k}", f"case {k}, N = {n:g}, section (1)", a, i, case=k,
                                index=n)) for k in (1, 2)]
-            sens.append({"variant": text.fill("tables.sensitivity.index", index=n), "peak_v_case1": p[0].peak_v, "peak_v_case2": p[1].peak_v,
-                         "ratio_case2_case1": p[1].peak_v / p[0].peak_v})
+            sens.append({"variant": text.fill("tables.sensitivity.index", index=n), "peak_v_case1": p[0].peak_v,
+                         "peak_v_case2": p[1].peak_v, "ratio_case2_case1": p[1].peak_v / p[0].peak_v})
             for x in p:
                 del study.curves[x.key]
         al = Homogeneous(2700.0, 70e9, 0.3)

@@ -30,6 +30,9 @@ and so the model is correct.
   that ends above ω1 (Kane et al.: "for ω0 ≳ 7 rad/s"); two runs at 0.9 ω1 and
   1.1 ω1 bracket the threshold;
 * the geometrically exact Exudyn beam (:mod:`samtb.analysis.crosscheck`) at ω0 = 4 and 50 rad/s.
+
+The words of the report (claims, evidence, notes, captions) are templates in ``claims/fig3.toml``
+(:mod:`samtb.reproduce.texts`), filled with the numbers computed here.
 """
 
 from __future__ import annotations
@@ -284,7 +287,8 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
                                 difference=by_w[w]["first_order_rel_peak_diff"]) for w in speeds)
     hybrid = ", ".join(
         text.fill(f"{claim}.hybrid_ok", difference=by_w[w]["hybrid_rel_peak_diff"], omega=w)
-        if by_w[w]["hybrid_status"] == "ok" else text.fill(f"{claim}.hybrid_diverged", end=by_w[w]["hybrid_end"], omega=w)
+        if by_w[w]["hybrid_status"] == "ok" else
+        text.fill(f"{claim}.hybrid_diverged", end=by_w[w]["hybrid_end"], omega=w)
         for w in speeds)
     verdict = "holds" if len(agree) == len(speeds) else ("partly holds" if agree else "does not hold")
     departures = []

@@ -8,6 +8,9 @@ dimensionless: :math:`\rho_0 = E_0 = l = A_0 = 1` (:mod:`samtb.analysis.vibratio
 
 Printed values are transcribed from the seed paper (Tables 1–3 of
 ``seed/000_8ea045628f8fd608.txt``).
+
+The words of the report (claims, evidence, notes, captions) are templates in ``claims/table1.toml``
+… ``claims/table3.toml`` (:mod:`samtb.reproduce.texts`), filled with the numbers computed here.
 """
 
 from __future__ import annotations
