@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from samtb.model.quadrature import gauss_elements
+from samtb.model.quadrature import gauss_elements, gauss_on_prefix, quadrature_rule
 
 
 @pytest.mark.parametrize("elements,points,grading", [(1, 8, 1.0), (4, 6, 1.0), (5, 7, 4.0)])
@@ -41,3 +41,35 @@ def test_bad_arguments():
         gauss_elements(0, 5)
     with pytest.raises(ValueError):
         gauss_elements(2, 5, root_grading=0.0)
+
+
+@pytest.mark.parametrize("modes", [1, 3, 4, 5, 10, 20])
+def test_quadrature_rule_from_modes(modes):
+    """The rule written once: max(12, modes + 8) points per element (or the given ``points``), and
+    max(24, 2 modes + 8) on each [0, xi]; the time model's options and model take it from there."""
+    from samtb.model.beam import Beam, Hub
+    from samtb.model.equations import ModelOptions, build_model
+    from samtb.model.materials import Polynomial
+    from samtb.model.sections import TaperedSection
+
+    rule = quadrature_rule(modes)
+    assert (rule.points, rule.prefix_points) == (max(12, modes + 8), max(24, 2 * modes + 8))
+    assert quadrature_rule(modes, points=7).points == 7
+    assert quadrature_rule(modes, points=7).prefix_points == rule.prefix_points
+    opts = ModelOptions(theory="euler-bernoulli", modes=modes, elements=3)
+    assert opts.quadrature_points == rule.points
+    model = build_model(Beam(1.0, TaperedSection(1.0, 1.0), Polynomial((1.0,), (1.0,), 1.0, 1.0, 2.6), 1.0),
+                        Hub(), opts)
+    assert model.quadrature.size == 3 * rule.points
+    assert model.quadrature_points_for_shape == rule.prefix_points
+
+
+def test_gauss_on_prefix_exact_for_polynomials():
+    """An n-point rule on [0, x_j] integrates t^k, k <= 2n - 1, exactly: x_j^(k+1)/(k+1); x = 0 gives 0."""
+    xi = np.array([0.0, 0.25, 0.5, 1.0])
+    n = 6
+    pts, wts = gauss_on_prefix(xi, n)
+    assert pts.shape == wts.shape == (xi.size, n)
+    for k in range(2 * n):
+        got = np.sum(wts * pts**k, axis=1)
+        assert np.max(np.abs(got - xi ** (k + 1) / (k + 1))) <= 1e-15

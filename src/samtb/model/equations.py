@@ -76,7 +76,7 @@ import scipy.linalg
 
 from samtb.model.bases import FieldBases, field_bases
 from samtb.model.beam import Beam, Hub
-from samtb.model.quadrature import AxialQuadrature, gauss_elements
+from samtb.model.quadrature import AxialQuadrature, gauss_elements, quadrature_rule
 
 __all__ = ["ModelOptions", "Model", "Kinematics", "build_model", "THEORIES", "KINEMATICS"]
 
@@ -117,7 +117,7 @@ class ModelOptions:
     modes : assumed modes per field.
     basis : "default" (polynomial, spectral convergence) or "paper" (eq. 8 sines).
     rotary_inertia : add 1/2 int rho I (theta_dot + psi_dot)^2 ds (not in the paper).
-    elements, points : axial quadrature (``points=None`` picks ``max(12, modes + 8)``).
+    elements, points : axial quadrature (``points=None``: :func:`samtb.model.quadrature.quadrature_rule`).
     root_grading : last/first element length ratio (> 1 refines the root).
     """
 
@@ -137,7 +137,7 @@ class ModelOptions:
 
     @property
     def quadrature_points(self) -> int:
-        return self.points if self.points is not None else max(12, self.modes + 8)
+        return quadrature_rule(self.modes, self.points).points
 
 
 @dataclass(frozen=True, eq=False)
@@ -371,7 +371,7 @@ class Model:
 
     @property
     def quadrature_points_for_shape(self) -> int:
-        return max(24, 2 * self.options.modes + 8)
+        return quadrature_rule(self.options.modes).prefix_points
 
 
 def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions()) -> Model:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-__all__ = ["AxialQuadrature", "gauss_elements"]
+__all__ = ["AxialQuadrature", "gauss_elements", "QuadratureRule", "quadrature_rule", "gauss_on_prefix"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,3 +117,53 @@ def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.
     for arr in (xi, w, cum, breaks):
         arr.setflags(write=False)
     return AxialQuadrature(xi=xi, weights=w, cumulative=cum, breaks=breaks)
+
+
+@dataclass(frozen=True)
+class QuadratureRule:
+    """How many Gauss points a basis of a given size needs (:func:`quadrature_rule`).
+
+    Attributes
+    ----------
+    points : int
+        Gauss points per element of the axial rule (:func:`gauss_elements`).
+    prefix_points : int
+        Gauss points of the rule mapped onto each :math:`[0, \\xi]` (:func:`gauss_on_prefix`) that
+        integrates a field from the root to an arbitrary point (mode shapes, the deformed axis).
+    """
+
+    points: int
+    prefix_points: int
+
+
+def quadrature_rule(modes: int, points: int | None = None) -> QuadratureRule:
+    r"""The quadrature of a basis of ``modes`` shapes per field; ``points`` overrides the axial rule.
+
+    The energy integrands are products of two shapes (degree about ``modes`` each in the default
+    basis, :mod:`samtb.model.bases`) and the section properties. The axial rule takes
+    ``max(12, modes + 8)`` points per element, exact for polynomials of degree
+    :math:`2\,\text{modes} + 15` on every element: the products of two shapes with polynomial
+    properties of degree up to 15 are integrated exactly, and smooth (non-polynomial) integrands
+    spectrally. A prefix rule integrates over a single interval :math:`[0, \xi]` (no elements), so
+    it takes ``max(24, 2 * modes + 8)`` points, exact to degree :math:`4\,\text{modes} + 15`.
+
+    This is the one place the rule is written: the time model (:func:`samtb.model.equations.build_model`)
+    and the vibration analyses (:mod:`samtb.analysis`) both take it from here.
+    """
+    modes = int(modes)
+    return QuadratureRule(points=int(points) if points is not None else max(12, modes + 8),
+                          prefix_points=max(24, 2 * modes + 8))
+
+
+def gauss_on_prefix(xi: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    r"""Gauss–Legendre rules of ``order`` points on every interval :math:`[0, \xi_j]`.
+
+    Returns ``(points, weights)``, both of shape ``(len(xi), order)``, with
+    :math:`\int_0^{\xi_j} f\,d\xi \approx \sum_k w_{jk} f(p_{jk})`: the nodes
+    :math:`t_k` of :func:`numpy.polynomial.legendre.leggauss` mapped by
+    :math:`p = \xi_j (t + 1)/2`, weights scaled by :math:`\xi_j/2`.
+    """
+    xi = np.asarray(xi, float)
+    t, w = npleg.leggauss(order)
+    tau = 0.5 * (t + 1.0)
+    return xi[:, None] * tau[None, :], 0.5 * xi[:, None] * w[None, :]
