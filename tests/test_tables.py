@@ -127,7 +127,7 @@ def test_cli_frequencies_dimensionless_example(tmp_path):
     frequencies equal table3()'s converged values (14 modes; the example's 10 are converged to < 1e-9 on this
     uniform beam: rtol 1e-8)."""
     out = tmp_path / "f.csv"
-    r = invoke("frequencies", EXAMPLES / "table3_dimensionless.toml", "--modes", "2", "-o", out)
+    r = invoke("frequencies", EXAMPLES / "table3_dimensionless.toml", "--count", "2", "-o", out)
     assert r.exit_code == 0, r.output
     rows = read_csv(out)
     assert list(rows[0]) == ["speed", "mode", "frequency"]
@@ -140,7 +140,7 @@ def test_cli_frequencies_dimensionless_example(tmp_path):
 def test_cli_frequencies_table2_example(tmp_path):
     """examples/table2_timoshenko.toml (flapwise) reproduces Ref.[20] of Table 2 to rtol 6e-4 (see above)."""
     out = tmp_path / "f.csv"
-    r = invoke("frequencies", EXAMPLES / "table2_timoshenko.toml", "--model", "flapwise", "--modes", "1", "-o", out)
+    r = invoke("frequencies", EXAMPLES / "table2_timoshenko.toml", "--model", "flapwise", "--count", "1", "-o", out)
     assert r.exit_code == 0, r.output
     f = np.array([float(x["frequency"]) for x in read_csv(out)])
     assert np.allclose(f, TABLE2_REF20, rtol=6e-4, atol=0)
@@ -148,7 +148,7 @@ def test_cli_frequencies_table2_example(tmp_path):
 
 def test_cli_frequencies_dimensional_and_coupled(tmp_path):
     out = tmp_path / "k.csv"
-    r = invoke("frequencies", EXAMPLES / "kane.toml", "--model", "coupled", "--modes", "3", "--speeds", "0:10:3",
+    r = invoke("frequencies", EXAMPLES / "kane.toml", "--model", "coupled", "--count", "3", "--speeds", "0:10:3",
                "-o", out)
     assert r.exit_code == 0, r.output
     rows = read_csv(out)
@@ -161,7 +161,7 @@ def test_cli_frequencies_dimensional_and_coupled(tmp_path):
 @pytest.mark.parametrize("args, key", [
     (["--speeds", "1,x"], "--speeds"),
     (["--speeds", "-1"], "--speeds"),
-    (["--modes", "40"], "--modes"),
+    (["--count", "40"], "--count"),
     (["--model", "coupled"], "dimensionless.slenderness"),
     (["-o", "/no/such/dir/f.csv"], "-o/--output"),
 ])
@@ -179,7 +179,7 @@ def test_cli_frequencies_bad_input(tmp_path, args, key):
 def test_cli_campbell_example(tmp_path):
     """examples/campbell_veering.toml: PNG, branch CSV and events CSV written; the veering is reported."""
     png = tmp_path / "c.png"
-    r = invoke("campbell", EXAMPLES / "campbell_veering.toml", "--modes", "4", "--speeds", "20:32:49",
+    r = invoke("campbell", EXAMPLES / "campbell_veering.toml", "--count", "4", "--speeds", "20:32:49",
                "--engine-orders", "4", "-o", png)
     assert r.exit_code == 0, r.output
     assert png.read_bytes()[:4] == b"\x89PNG"

@@ -7,7 +7,7 @@ import pytest
 
 from samtb.analysis.campbell import campbell, find_events, plot_campbell, track, write_campbell_csv, write_events_csv
 from samtb.io.case import load_case
-from samtb.analysis.vibration import ModeSet, case_frequencies
+from samtb.analysis.frequencies import ModeSet, case_frequencies
 
 
 def synthetic(coupling, speeds):
@@ -129,9 +129,9 @@ def test_campbell_input_errors():
     from samtb.io.case import CaseError
 
     case = load_case("examples/campbell_veering.toml")
-    with pytest.raises(CaseError, match="--speeds"):
+    with pytest.raises(CaseError, match=r"^speeds = "):
         campbell(case, speeds=[5.0])
-    with pytest.raises(CaseError, match="--modes"):
+    with pytest.raises(CaseError, match=r"^count = "):
         campbell(case, count=50)
-    with pytest.raises(CaseError, match="--engine-orders"):
+    with pytest.raises(CaseError, match=r"^engine_orders = "):
         campbell(case, engine_orders=(0,))

@@ -36,7 +36,11 @@ from typing import Sequence
 import numpy as np
 import scipy.optimize
 
-from samtb.analysis.vibration import CaseSystem, ModeSet, REFERENCES, _solver, _speeds_of, case_system, mac_matrix
+from samtb.analysis.coupled import mac_matrix
+from samtb.analysis.frequencies import CaseSystem, ModeSet, case_speeds, case_system, check_count, mode_solver
+from samtb.analysis.registry import REFERENCES
+from samtb.common.errors import CaseError
+from samtb.common.files import write_csv
 
 __all__ = ["Event", "CriticalSpeed", "Campbell", "track", "find_events", "campbell", "write_campbell_csv",
            "write_events_csv", "plot_campbell"]
@@ -71,7 +75,7 @@ class CriticalSpeed:
 
 @dataclass(frozen=True)
 class Campbell:
-    """A Campbell diagram: tracked branches over speeds (units as in :class:`~samtb.analysis.vibration.FrequencyTable`)."""
+    """A Campbell diagram: tracked branches over speeds (units as in :class:`~samtb.analysis.frequencies.FrequencyTable`)."""
 
     name: str
     model: str
@@ -200,26 +204,25 @@ def campbell(case, *, model: str = "coupled", count: int = 6, speeds=None, engin
     case's largest speed), events and engine-order crossings.
 
     Speeds and frequencies are dimensionless for a ``[dimensionless]`` case,
-    rad/s otherwise. ``extra`` more modes are computed as tracking candidates.
+    rad/s otherwise. ``extra`` more modes are computed as tracking candidates. Bad input raises
+    :class:`~samtb.common.errors.CaseError` naming the argument (``count``, ``speeds``,
+    ``engine_orders``, ``reference``) or the case key.
     """
-    from samtb.io.case import CaseError
-
     if reference not in REFERENCES:
-        raise CaseError("--about", reference, f"must be one of {REFERENCES}")
+        raise CaseError("reference", reference, f"must be one of {REFERENCES}")
     system: CaseSystem = case_system(case, model)
     if speeds is None:
         top = max(system.speeds) if max(system.speeds) > 0 else 1.0
         speeds = np.linspace(0.0, top, 51)
-    speeds = np.sort(_speeds_of(system, speeds))
+    speeds = np.sort(case_speeds(system, speeds))
     if speeds.size < 2:
-        raise CaseError("--speeds", speeds.tolist(), "a Campbell diagram needs at least two speeds")
+        raise CaseError("speeds", speeds.tolist(), "a Campbell diagram needs at least two speeds")
     orders = tuple(int(o) for o in engine_orders)
     if any(o < 1 for o in orders):
-        raise CaseError("--engine-orders", list(orders), "must be integers >= 1")
-    solve, size = _solver(system, model, reference)
-    count = int(count)
-    if not 1 <= count <= size:
-        raise CaseError("--modes", count, f"must lie in 1..{size} (the basis size; raise [model] modes for more)")
+        raise CaseError("engine_orders", list(orders), "must be integers >= 1")
+    solver = mode_solver(system, model, reference)
+    solve, size = solver.solve, solver.size
+    count = check_count(count, size)
     n_cand = min(size, count + max(0, int(extra)))
     sets, states, state = [], [], None
     for w in speeds * system.speed_scale:
@@ -259,8 +262,6 @@ def campbell(case, *, model: str = "coupled", count: int = 6, speeds=None, engin
 # ----------------------------------------------------------------------------------------- output
 def write_campbell_csv(c: Campbell, path) -> Path:
     """Branches as CSV: speed, mode, frequency[, frequency_hz], continuity_mac[, bending_participation], veering."""
-    from samtb.common.files import atomic_write
-
     cols = ["speed", "mode", "frequency"] + ([] if c.dimensionless else ["frequency_hz"]) + ["continuity_mac"]
     cols += (["bending_participation"] if c.bending_participation is not None else []) + ["veering"]
     flag = c.in_veering()
@@ -275,31 +276,18 @@ def write_campbell_csv(c: Campbell, path) -> Path:
                 r.append(c.bending_participation[k, b])
             r.append(int(flag[k, b]))
             rows.append(r)
-    return atomic_write(path, lambda tmp: _write_rows(tmp, cols, rows))
+    return write_csv(path, cols, rows)
 
 
 def write_events_csv(c: Campbell, path) -> Path:
-    """Critical speeds, veerings and crossings: kind, engine_order, mode, other_mode, speed, frequency, gap."""
-    from samtb.common.files import atomic_write
+    """Critical speeds, veerings and crossings: kind, engine_order, mode, other_mode, speed, frequency, gap.
 
+    A cell that does not apply to the kind of row (the engine order of a veering) is empty.
+    """
     cols = ["kind", "engine_order", "mode", "other_mode", "speed", "frequency", "gap"]
-    rows = [["critical-speed", cs.order, cs.mode + 1, "", cs.speed, cs.frequency, ""] for cs in c.critical_speeds]
-    rows += [[e.kind, "", e.i + 1, e.j + 1, e.speed, e.frequency, e.gap] for e in c.events]
-    return atomic_write(path, lambda tmp: _write_rows(tmp, cols, rows))
-
-
-def _write_rows(path, cols, rows):
-    def fmt(v):
-        if isinstance(v, str):
-            return v
-        if isinstance(v, (int, np.integer)):
-            return str(int(v))
-        return f"{float(v):.10g}"
-
-    with open(path, "w") as fh:
-        fh.write(",".join(cols) + "\n")
-        for r in rows:
-            fh.write(",".join(fmt(v) for v in r) + "\n")
+    rows = [["critical-speed", cs.order, cs.mode + 1, None, cs.speed, cs.frequency, None] for cs in c.critical_speeds]
+    rows += [[e.kind, None, e.i + 1, e.j + 1, e.speed, e.frequency, e.gap] for e in c.events]
+    return write_csv(path, cols, rows)
 
 
 def plot_campbell(c: Campbell, path, title: str | None = None) -> Path:

@@ -1,27 +1,64 @@
 """``samtb frequencies`` and ``samtb campbell``: natural frequencies and Campbell diagrams of a case.
 
 Bad input (a case key, a speed list, an output path) is one line on stderr that
-names the key and the value, exit status 2 (:func:`samtb.cli.guarded`).
+names the key and the value, exit status 2 (:func:`samtb.cli.guarded`). The analyses name
+their arguments (``count``, ``speeds``, ...); :func:`flag_names` turns those into the flags of
+the command. The choices of ``--model`` and ``--about`` are the registries of
+:mod:`samtb.analysis.registry`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import re
 from pathlib import Path
 
 import click
+from click.core import ParameterSource
 
+from samtb.analysis.registry import MODELS, REFERENCES, VIBRATION_MODELS
 from samtb.cli.common import check_output_path, guarded
+from samtb.common.errors import CaseError
 
-MODEL_CHOICE = click.Choice(["bending", "coupled", "flapwise"])
-ABOUT_CHOICE = click.Choice(["steady", "undeformed"])
+MODEL_CHOICE = click.Choice(list(MODELS))
+ABOUT_CHOICE = click.Choice(list(REFERENCES))
+MODEL_HELP = "; ".join(f"{m.name}: {m.summary}" for m in VIBRATION_MODELS.values()) + "."
+
+
+@contextlib.contextmanager
+def flag_names(flags: dict[str, str]):
+    """Re-raise a :class:`CaseError` whose key is an argument of the analysis under the command's flag.
+
+    ``flags`` maps argument names (``count``) to flags (``--count``); an error naming a case key
+    (``dimensionless.slenderness``) passes unchanged.
+    """
+    try:
+        yield
+    except CaseError as exc:
+        if exc.key in flags:
+            raise CaseError(flags[exc.key], exc.value, exc.reason) from None
+        raise
+
+
+def resolve_count(count: int, modes: int | None) -> tuple[int, str]:
+    """The number of frequencies or branches, and the flag it came from (``--count``, or the deprecated ``--modes``).
+
+    ``--modes`` was the old name of ``--count`` (it clashed with the case's ``[model] modes``, the
+    basis size); it still works, with a warning on stderr.
+    """
+    if modes is None:
+        return count, "--count"
+    ctx = click.get_current_context()
+    if ctx.get_parameter_source("count") is not ParameterSource.DEFAULT:
+        raise CaseError("--modes", modes, "is the deprecated name of --count: give only --count")
+    click.echo("samtb: warning: --modes is deprecated: use --count (how many frequencies or branches; the basis size "
+               "is the case's [model] modes)", err=True)
+    return modes, "--modes"
 
 
 def parse_speeds(text: str | None, option: str = "--speeds"):
     """``"0,2,5"`` or ``"0 2 5"`` -> [0, 2, 5]; ``"0:10:51"`` -> 51 equally spaced speeds from 0 to 10."""
     import numpy as np
-
-    from samtb.io.case import CaseError
 
     if text is None:
         return None
@@ -45,8 +82,6 @@ def parse_speeds(text: str | None, option: str = "--speeds"):
 
 
 def parse_orders(text: str):
-    from samtb.io.case import CaseError
-
     try:
         orders = tuple(int(v) for v in re.split(r"[,\s]+", text.strip()) if v)
     except ValueError:
@@ -56,26 +91,14 @@ def parse_orders(text: str):
     return orders
 
 
-def _write_table_csv(table, path: Path) -> Path:
-    from samtb.common.files import atomic_write
-
-    def write(tmp):
-        with open(tmp, "w") as fh:
-            fh.write(",".join(table.columns) + "\n")
-            for row in table.rows():
-                fh.write(",".join(str(v) if isinstance(v, int) else f"{v:.10g}" for v in row) + "\n")
-
-    return atomic_write(path, write)
-
-
 def register(main: click.Group) -> None:
     @main.command()
     @click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
-    @click.option("--model", "model", type=MODEL_CHOICE, default="bending", show_default=True,
-                  help="bending: chordwise bending only (paper §3); flapwise; coupled: the planar model "
-                       "linearised about its steady state (bending, stretch, Coriolis).")
-    @click.option("--modes", "count", type=click.IntRange(min=1), default=3, show_default=True,
+    @click.option("--model", "model", type=MODEL_CHOICE, default="bending", show_default=True, help=MODEL_HELP)
+    @click.option("--count", "count", type=click.IntRange(min=1), default=3, show_default=True,
                   help="How many natural frequencies to report (the basis size is the case's [model] modes).")
+    @click.option("--modes", "modes", type=click.IntRange(min=1), default=None,
+                  help="Deprecated name of --count.")
     @click.option("--speeds", type=str, default=None,
                   help="Speeds: '0,2,5' or START:STOP:COUNT (lambda for a dimensionless case, rad/s otherwise); "
                        "default: [dimensionless] speeds or [vibration] speeds.")
@@ -86,18 +109,22 @@ def register(main: click.Group) -> None:
                   help="CSV file (default: CASE_frequencies.csv).")
     @click.option("-q", "--quiet", is_flag=True, help="No table on stdout.")
     @guarded
-    def frequencies(case_file, model, count, speeds, reference, output, quiet):
+    def frequencies(case_file, model, count, modes, speeds, reference, output, quiet):
         """Natural frequencies of CASE_FILE at one or more speeds, as CSV: speed, mode, frequency.
 
         Dimensionless for a [dimensionless] case; rad/s (and a frequency_hz column) for a dimensional one.
         """
+        from samtb.analysis.frequencies import case_frequencies
+        from samtb.common.files import write_csv
         from samtb.io.case import load_case
-        from samtb.analysis.vibration import case_frequencies
 
+        count, count_flag = resolve_count(count, modes)
         case = load_case(case_file)
         output = check_output_path(output or Path(f"{case.name}_frequencies.csv"), suffixes=(".csv",))
-        table = case_frequencies(case, model=model, count=count, speeds=parse_speeds(speeds), reference=reference)
-        _write_table_csv(table, output)
+        with flag_names({"count": count_flag, "speeds": "--speeds", "model": "--model", "reference": "--about"}):
+            table = case_frequencies(case, model=model, count=count, speeds=parse_speeds(speeds),
+                                     reference=reference)
+        write_csv(output, table.columns, table.rows())
         if not quiet:
             unit = "" if table.dimensionless else " [rad/s]"
             click.echo(f"case   {case.name}  ({model}, {table.theory}, basis size {table.basis_size}"
@@ -112,8 +139,10 @@ def register(main: click.Group) -> None:
     @click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
     @click.option("--model", "model", type=MODEL_CHOICE, default="coupled", show_default=True,
                   help="Which eigenproblem (see `samtb frequencies --help`).")
-    @click.option("--modes", "count", type=click.IntRange(min=1), default=6, show_default=True,
+    @click.option("--count", "count", type=click.IntRange(min=1), default=6, show_default=True,
                   help="How many branches to track (the lowest at the first speed).")
+    @click.option("--modes", "modes", type=click.IntRange(min=1), default=None,
+                  help="Deprecated name of --count.")
     @click.option("--speeds", type=str, default=None,
                   help="'0,1,2,...' or START:STOP:COUNT (default: 51 speeds from 0 to the case's largest).")
     @click.option("--engine-orders", "orders", type=str, default="1,2,3", show_default=True,
@@ -126,18 +155,21 @@ def register(main: click.Group) -> None:
                   help="CSV of the branches (default: OUTPUT with .csv); events go to <stem>_events.csv.")
     @click.option("-q", "--quiet", is_flag=True, help="No summary.")
     @guarded
-    def campbell(case_file, model, count, speeds, orders, reference, output, csv_path, quiet):
+    def campbell(case_file, model, count, modes, speeds, orders, reference, output, csv_path, quiet):
         """Campbell diagram of CASE_FILE: modes tracked by shape (MAC), veering flagged, critical speeds."""
         from samtb.analysis.campbell import campbell as run
         from samtb.analysis.campbell import plot_campbell, write_campbell_csv, write_events_csv
         from samtb.io.case import load_case
 
+        count, count_flag = resolve_count(count, modes)
         case = load_case(case_file)
         output = check_output_path(output or Path(f"{case.name}_campbell.png"), suffixes=(".png",))
         csv_path = check_output_path(csv_path or output.with_suffix(".csv"), "--csv", suffixes=(".csv",))
         events_path = check_output_path(csv_path.with_name(f"{csv_path.stem}_events.csv"), "--csv")
-        c = run(case, model=model, count=count, speeds=parse_speeds(speeds), engine_orders=parse_orders(orders),
-                reference=reference)
+        with flag_names({"count": count_flag, "speeds": "--speeds", "model": "--model", "reference": "--about",
+                         "engine_orders": "--engine-orders"}):
+            c = run(case, model=model, count=count, speeds=parse_speeds(speeds),
+                    engine_orders=parse_orders(orders), reference=reference)
         write_campbell_csv(c, csv_path)
         write_events_csv(c, events_path)
         plot_campbell(c, output)

@@ -21,7 +21,7 @@ import scipy.optimize
 from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Polynomial
 from samtb.model.sections import TaperedSection
-from samtb.analysis.vibration import bending_problem
+from samtb.analysis.bending import bending_problem
 
 __all__ = ["TableReproduction", "table1", "table2", "table3", "TABLES", "write_table"]
 
