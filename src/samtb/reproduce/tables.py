@@ -24,7 +24,7 @@ import scipy.optimize
 from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Polynomial
 from samtb.model.sections import TaperedSection
-from samtb.analysis.vibration import bending_problem
+from samtb.analysis.bending import bending_problem
 from samtb.common.files import atomic_write, write_csv
 from samtb.reproduce.texts import texts
 

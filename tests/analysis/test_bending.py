@@ -1,4 +1,4 @@
-"""Free vibration (samtb.analysis.vibration): bending-only, flapwise and coupled problems against independent references.
+"""Bending-only problems (samtb.analysis.bending): chordwise and flapwise against independent references.
 
 Every check is normalised as |x - ref| / (atol + rtol |ref|) <= 1 with the tolerance
 justified where it is set. References: closed forms, exact transfer-matrix and
@@ -8,39 +8,15 @@ Rayleigh–Ritz code), and published tables with the numbers transcribed.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 import scipy.integrate
 import scipy.linalg
 import scipy.optimize
 
-from samtb.model.beam import Beam, Hub
-from samtb.io.case import case_from_dict, load_case
-from samtb.solve.integrate import steady_state
-from samtb.model.materials import Polynomial
-from samtb.model.equations import ModelOptions, build_model
-from samtb.model.sections import TaperedSection
-from samtb.analysis.vibration import (
-    CoupledProblem, bending_problem, case_frequencies, coupled_modes, linearise, steady_state_newton,
-)
-
-
-def check(value, ref, rtol=0.0, atol=0.0):
-    """Assert max |value - ref| / (atol + rtol |ref|) <= 1 and return that normalised error."""
-    value, ref = np.asarray(value, float), np.asarray(ref, float)
-    err = np.max(np.abs(value - ref) / (atol + rtol * np.abs(ref)))
-    assert err <= 1.0, f"normalised error {err:.3g}: {value} vs {ref}"
-    return err
-
-
-def dl_beam(mass=(1.0,), stiffness=(1.0,), depth_ratio=1.0, width_ratio=1.0, slenderness=None, modulus_ratio=2.6):
-    """A dimensionless beam: rho0 = E0 = l = A0 = 1, I0 = 1/S^2 (or 1), kappa G A = E A / modulus_ratio."""
-    i0 = 1.0 / slenderness**2 if slenderness else 1.0
-    beam = Beam(1.0, TaperedSection(1.0, i0, depth_ratio, width_ratio),
-                Polynomial(tuple(mass), tuple(stiffness), 1.0, 1.0, modulus_ratio), 1.0)
-    return beam, i0
+from analysis_helpers import check, dl_beam
+from samtb.analysis.bending import bending_problem
+from samtb.model.beam import Hub
 
 
 def first_freqs(beam, i0, lam, count=1, sigma=0.0, **kw):
@@ -148,7 +124,7 @@ WRIGHT_1982 = {1: 3.6816, 2: 4.1373, 4: 5.5850, 6: 7.3604, 8: 9.2568, 10: 11.202
 def test_rotating_flapwise_uniform_wright_1982():
     """Uniform rotating EB cantilever, sigma = 0, flapwise first frequency: Wright, Smith, Thresher & Wang (1982),
     *J. Appl. Mech.* 49, 197–202 (Frobenius series), also Banerjee (2000), *J. Sound Vib.* 233, 857–875
-    (listed in docs/model.md §7): lambda = 1, 2, 4, 6, 8, 10, 12 -> 3.6816 ... 13.1702.
+    (transcribed in docs/model.md §7): lambda = 1, 2, 4, 6, 8, 10, 12 -> 3.6816 ... 13.1702.
 
     Tolerance: printed to 4 decimals, so |exact - printed| <= 5e-5; samtb (14 modes) is converged to < 1e-8
     here, so atol = 5e-5 + 1e-8. (lambda = 12 sits at 4.95e-5: 13.17015 rounds up.)
@@ -329,162 +305,57 @@ def test_convergence_with_modes():
     assert terr(16, "paper") > 5e-3
 
 
-# ----------------------------------------------------------------------------------------- coupled
-HAMZA_CHERIF_HOUMAT = {2: 3.6195, 4: 3.8880, 6: 4.2393, 8: 4.6105, 10: 4.9700}
+# ------------------------------------------------------------------------ one model builder
+def test_built_from_the_time_model():
+    """The bending problem is the time model's (build_model): its quadrature, its bending strain energy
+    (shear condensed by the model) and its section-rotation map; options and the keywords build the same
+    problem, bit for bit."""
+    from samtb.analysis.bending import bending_problem_from_model
+    from samtb.model.equations import ModelOptions, build_model
+
+    beam, i0 = dl_beam(depth_ratio=0.6, width_ratio=0.8, slenderness=20.0, modulus_ratio=3.059)
+    for theory, rotary in (("euler-bernoulli", False), ("timoshenko", False), ("timoshenko", True)):
+        opts = ModelOptions(theory=theory, modes=8, rotary_inertia=rotary)
+        model = build_model(beam, Hub(0.5), opts)
+        p = bending_problem_from_model(model, "flapwise")
+        q = bending_problem(beam, Hub(0.5), plane="flapwise", theory=theory, modes=8, rotary_inertia=rotary)
+        r = bending_problem(beam, Hub(0.5), plane="flapwise", options=opts)
+        for other in (q, r):
+            for name in ("mass", "stiffness", "centrifugal", "shape_map"):
+                assert np.array_equal(getattr(p, name), getattr(other, name)), (theory, rotary, name)
+        assert p.size == model.n_alpha + (model.n_condensed if rotary else 0)   # C dynamic only with rotary inertia
+        idx = np.r_[0:model.n_alpha, model.n_translational:model.n]
+        check(p.stiffness, model.stiffness[np.ix_(idx, idx)], atol=1e-15 * np.abs(model.stiffness).max())
+        assert p.model is model and p.theory == theory and p.rotary_inertia == rotary
 
 
-def uniform_model(slenderness=70.0, modes=10, theory="euler-bernoulli", **kw):
-    beam, i0 = dl_beam(slenderness=slenderness, modulus_ratio=3.059)
-    return build_model(beam, Hub(0.0), ModelOptions(theory=theory, modes=modes, **kw)), i0
+def test_options_follow_the_model():
+    """root_grading and the quadrature points of ModelOptions reach the bending problem (the bending builder
+    used to make its own rule and ignored root_grading); a graded, converged problem agrees with the uniform
+    one (rtol 1e-10: 16 modes and 30 points converge the first frequency far below that on this beam)."""
+    from samtb.model.equations import ModelOptions
+
+    beam, i0 = dl_beam((1.0,), (26, 16, 6, -4, 1), 0.2, 0.4)
+    base = dict(theory="euler-bernoulli", modes=16)
+    flat = bending_problem(beam, Hub(1.0), options=ModelOptions(**base))
+    graded = bending_problem(beam, Hub(1.0), options=ModelOptions(**base, root_grading=4.0, points=30))
+    assert graded.model.quadrature.size == 4 * 30
+    assert np.diff(graded.model.quadrature.breaks)[0] < np.diff(flat.model.quadrature.breaks)[0]
+    check(graded.solve(10.0, 1).frequencies, flat.solve(10.0, 1).frequencies, rtol=1e-10)
 
 
-def coupled_first(model, i0, lam, reference):
-    return CoupledProblem(model, reference).solve(lam * np.sqrt(i0), 3).frequencies[0] / np.sqrt(i0)
+def test_bending_arguments():
+    """Options or keywords, not both; the bending theories and planes only; count within the basis."""
+    from samtb.common.errors import CaseError
+    from samtb.model.equations import ModelOptions
 
-
-def test_coupled_hamza_cherif_houmat_undeformed():
-    """Coupled chordwise (bending + stretch + Coriolis), uniform EB beam of slenderness 70, sigma = 0:
-    Hamza-Cherif & Houmat (2004; docs/model.md §6), lambda = 2..10 -> 3.6195, 3.8880, 4.2393, 4.6105, 4.9700.
-
-    Their model (that of Yoo & Shin 1998) is linearised about the undeformed beam: samtb's
-    reference="undeformed". The printed values are samtb's truncated to 4 decimals (all five differences lie
-    in [0, 1e-4)); tolerance atol = 1e-4, one unit of the last digit. Observed worst 7e-5.
-    """
-    model, i0 = uniform_model()
-    got = [coupled_first(model, i0, lam, "undeformed") for lam in HAMZA_CHERIF_HOUMAT]
-    ref = np.array(list(HAMZA_CHERIF_HOUMAT.values()))
-    check(got, ref, atol=1e-4)
-    assert np.all(np.array(got) >= ref)          # truncation, not rounding
-
-
-def test_coupled_steady_state_linearisation():
-    """Linearised about the steady *stretched* state (the default), the same frequencies differ from the
-    undeformed-state ones by O(eps_s), the steady root strain eps_s ~ Omega^2 l^2 rho/(2E) = lambda^2/(2 S^2).
-
-    Asserted: (1) lambda = 2, 4 agree with Hamza-Cherif & Houmat to rtol 1e-3 (the brief's tolerance;
-    eps_s <= 1.6e-3 there); (2) for every lambda the relative difference to the undeformed linearisation
-    lies between 0.2 eps_s and 0.8 eps_s (observed 0.42–0.66 eps_s); (3) at S = 700 the difference at lambda = 10
-    is 100x smaller (ratio 100 +- 10 %): it is the geometric effect of the stretch, not a numerical error.
-    The brief's rtol = 1e-3 against the printed values does NOT hold for lambda >= 6 (differences
-    1.8e-3, 2.9e-3, 4.3e-3): see docs/vibration.md.
-    """
-    model, i0 = uniform_model()
-    for lam, ref in HAMZA_CHERIF_HOUMAT.items():
-        st = coupled_first(model, i0, lam, "steady")
-        un = coupled_first(model, i0, lam, "undeformed")
-        eps = lam**2 / (2 * 70.0**2)
-        if lam <= 4:
-            check(st, ref, rtol=1e-3)
-        assert 0.2 * eps < 1 - st / un < 0.8 * eps
-    diffs = []
-    for s in (70.0, 700.0):
-        m, i = uniform_model(s)
-        diffs.append(1 - coupled_first(m, i, 10.0, "steady") / coupled_first(m, i, 10.0, "undeformed"))
-    check(diffs[0] / diffs[1], 100.0, rtol=0.1)
-
-
-@pytest.mark.parametrize("theory, rotary", [("euler-bernoulli", False), ("timoshenko", False),
-                                            ("timoshenko", True), ("hybrid", False)])
-def test_linearisation_against_finite_differences(theory, rotary):
-    """K = dh_q/dq and G = dh_q/dqdot of the model's own bias (Model.mass_and_bias) by central differences.
-
-    At a perturbed (non-equilibrium) state of the FGM wedge example, at 30 rad/s on a 0.3 m hub. G by central
-    differences is exact up to round-off (h_q is quadratic in qdot), rtol 1e-10; K has an O(h^2) truncation
-    with h = 1e-6 rad / 1e-9 strain, rtol 1e-8 of max|K|. G must be skew-symmetric and K symmetric (the
-    system is conservative at constant hub speed) to round-off (1e-12 relative); the steady state equals
-    samtb.solve.integrate.steady_state (rtol 1e-10); the kinetic-energy split sums to M.
-    """
-    case = load_case("examples/fgm_wedge.toml")
-    model = build_model(case.beam, Hub(0.3), ModelOptions(theory=theory, modes=5, rotary_inertia=rotary))
-    w = 30.0
-    qs = steady_state_newton(model, w)
-    check(qs, steady_state(model, w), atol=1e-10 * np.abs(qs).max())
-    rng = np.random.default_rng(1)
-    q = qs.copy()
-    q[: model.n_alpha] += 1e-2 * rng.standard_normal(model.n_alpha)
-    lin = linearise(model, w, q)
-    n = model.n
-    hq = lambda qq, qd: model.mass_and_bias(qq, qd, w)[1][1:]  # noqa: E731
-    k_fd, g_fd = np.zeros((n, n)), np.zeros((n, n))
-    for j in range(n):
-        h = 1e-9 if model.n_alpha <= j < model.n_translational else 1e-6
-        e = np.zeros(n)
-        e[j] = h
-        k_fd[:, j] = (hq(q + e, 0 * e) - hq(q - e, 0 * e)) / (2 * h)
-        e[j] = 0.1
-        g_fd[:, j] = (hq(q, e) - hq(q, -e)) / 0.2
-    ks, gs = np.abs(lin.stiffness).max(), np.abs(lin.gyroscopic).max()
-    check(lin.stiffness, k_fd, atol=1e-8 * ks)
-    check(lin.gyroscopic, g_fd, atol=1e-10 * gs)
-    check(lin.gyroscopic, -lin.gyroscopic.T, atol=1e-12 * gs)
-    check(k_fd, k_fd.T, atol=1e-8 * ks)
-    check(lin.axial_mass + lin.transverse_mass + lin.rotary_mass, lin.mass, atol=1e-14 * np.abs(lin.mass).max())
-
-
-def test_coupled_at_rest_and_participation():
-    """At Omega = 0 the coupled problem splits: its bending frequencies equal the bending-only problem on the
-    same basis (rtol 1e-10, round-off), and its axial ones the exact bar frequencies (2k - 1) pi/2 sqrt(EA/rho A)/l
-    (uniform, S = 70: dimensionless (2k - 1) pi/2 * 70; the Legendre stretch basis with 10 modes converges to
-    < 1e-9, rtol 1e-8). Participation: bending-dominated modes ~1, axial ~0, and the two shares sum to 1.
-    """
-    model, i0 = uniform_model(modes=10)
-    s = CoupledProblem(model).solve(0.0, 8)
-    f = s.frequencies / np.sqrt(i0)
-    bend = f[s.bending_participation > 0.5]
-    ax = f[s.bending_participation < 0.5]
-    beam, _ = dl_beam(slenderness=70.0)
-    check(bend, bending_problem(beam, modes=10).solve(0.0, bend.size).frequencies / np.sqrt(i0), rtol=1e-10)
-    check(ax[:2], np.array([1, 3]) * np.pi / 2 * 70.0, rtol=1e-8)
-    check(s.bending_participation + s.axial_participation, 1.0, atol=1e-12)
-    s = CoupledProblem(model).solve(5.0 * np.sqrt(i0), 8)
-    assert np.all(np.abs(s.real_parts) < 1e-8 * s.frequencies.max())       # undamped and stable here
-
-
-def test_dimensional_and_dimensionless_agree():
-    """The Kane beam (examples/kane.toml) in rad/s and as a [dimensionless] case with S = l/sqrt(I/A) and
-    E/(kappa G) = 2(1 + nu)/kappa must give the same dimensionless frequencies for all three models:
-    omega sqrt(rho A l^4/(E I)) at lambda = Omega sqrt(rho A l^4/(E I)). Both go through the same code with
-    different scalings, so rtol = 1e-8 (Newton and eigen round-off at slenderness 754).
-    """
-    case = load_case("examples/kane.toml")
-    b = case.beam
-    p = b.properties(np.zeros(1))
-    scale = np.sqrt(p.mass[0] * b.length**4 / p.bending_stiffness[0])
-    s = b.length / np.sqrt(b.section.second_moment / b.section.area)
-    ratio = (p.axial_stiffness[0] / p.shear_stiffness[0])
-    dcase = case_from_dict({"dimensionless": {"slenderness": float(s), "modulus_ratio": float(ratio),
-                                              "speeds": [0.0, 20.0]},
-                            "model": {"theory": "timoshenko", "modes": case.options.modes}}, "kane_dl")
-    for model in ("bending", "flapwise", "coupled"):
-        dim = case_frequencies(case, model=model, count=3, speeds=[0.0, 20.0 / scale])
-        dls = case_frequencies(dcase, model=model, count=3)
-        assert not dim.dimensionless and dls.dimensionless
-        check(dim.frequencies * scale, dls.frequencies, rtol=1e-8)
-        check(dim.frequencies_hz, dim.frequencies / (2 * np.pi), rtol=1e-15)
-
-
-def test_case_frequencies_table_and_errors():
-    """FrequencyTable contract: shapes (n_speeds, K), ascending frequencies, mode shapes with unit maximum and a
-    non-negative tip; bad input raises CaseError naming the key."""
-    from samtb.io.case import CaseError
-
-    case = load_case("examples/table3_dimensionless.toml")
-    t = case_frequencies(case, count=4)
-    assert t.frequencies.shape == (3, 4) and t.dimensionless and t.columns == ["speed", "mode", "frequency"]
-    assert np.all(np.diff(t.frequencies, axis=1) > 0)
-    assert t.shapes.shape == (3, 4, t.xi.size)
-    check(np.abs(t.shapes).max(axis=2), 1.0, atol=1e-12)
-    assert np.all(t.shapes[:, :, -1] >= 0) and np.all(t.shapes[:, :, 0] == 0)
-    with pytest.raises(CaseError, match="--modes"):
-        case_frequencies(case, count=11)
-    with pytest.raises(CaseError, match="dimensionless.slenderness"):
-        case_frequencies(case, model="coupled")
-    bad = case_from_dict({"dimensionless": {"mass": [1.0, -2.0]}, "model": {"theory": "euler-bernoulli"}})
-    with pytest.raises(CaseError, match="dimensionless.mass"):
-        case_frequencies(bad)
-    ts = case_from_dict({"dimensionless": {"slenderness": 30.0}, "model": {"theory": "timoshenko"}})
-    with pytest.raises(CaseError, match="dimensionless.modulus_ratio"):
-        case_frequencies(ts)
-    hy = dataclasses.replace(case, options=dataclasses.replace(case.options, theory="hybrid"))
-    with pytest.raises(CaseError, match="model.theory"):
-        case_frequencies(hy)
+    beam, _ = dl_beam()
+    with pytest.raises(TypeError, match="modes"):
+        bending_problem(beam, options=ModelOptions(theory="euler-bernoulli"), modes=4)
+    with pytest.raises(CaseError, match=r"^theory = 'hybrid'"):
+        bending_problem(beam, theory="hybrid")
+    with pytest.raises(CaseError, match=r"^plane = 'edgewise'"):
+        bending_problem(beam, plane="edgewise")
+    p = bending_problem(beam, modes=4)
+    with pytest.raises(CaseError, match=r"^count = 5"):
+        p.solve(0.0, 5)
