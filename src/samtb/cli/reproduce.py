@@ -29,7 +29,7 @@ import click
 
 from samtb.cli.common import guarded
 from samtb.common.errors import CaseError
-from samtb.reproduce import CHOICES, FIGURES, TABLES, StudyOptions, expand
+from samtb.reproduce import CHOICES, FIGURES, TABLES, expand
 
 #: the TARGET choices of ``samtb reproduce`` (built from samtb.reproduce.TARGETS)
 TARGETS = CHOICES
@@ -90,6 +90,8 @@ def register(main: click.Group) -> None:
                 rel = [abs(r["rel_diff"]) for r in t.rows]
                 click.echo(f"{name}  {len(t.rows)} rows, median |rel_diff| {sorted(rel)[len(rel) // 2]:.2e}: "
                            f"wrote {csv}, {md}")
+        from samtb.reproduce.common import StudyOptions
+
         options = StudyOptions(quick=quick, crosscheck=not no_crosscheck, output_step=output_step)
         for name in figures:
             if not quiet:

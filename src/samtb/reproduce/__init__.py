@@ -17,14 +17,11 @@ May import from every stage before it (common, model, solve, analysis, io, sweep
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 from typing import Callable
 
 from samtb.common.errors import CaseError
-from samtb.reproduce.common import AGREE, CLEAR, CONVERGED, Claim, Curve, Panel, Study, StudyOptions, Table
-from samtb.reproduce.fgm import fig5, fig6, fig7, fig8, fig9
-from samtb.reproduce.kane import fig3
-from samtb.reproduce.tables import table1, table2, table3
 
 __all__ = ["TARGETS", "Target", "FIGURES", "TABLES", "GROUPS", "CHOICES", "expand", "fig3", "fig5", "fig6", "fig7",
            "fig8", "fig9", "table1", "table2", "table3", "AGREE", "CLEAR", "CONVERGED", "Claim", "Curve", "Panel",
@@ -43,26 +40,45 @@ class Target:
     name: str
     kind: str
     label: str
-    compute: Callable
+    function: str   #: ``module:function`` of the study, imported when it is first called
+
+    @property
+    def compute(self) -> Callable:
+        module, _, name = self.function.partition(":")
+        return getattr(importlib.import_module(module), name)
+
+
+class _Deferred:
+    """A target's function, imported on first call: listing the targets (the command line's choices)
+    must not import every study and its dependencies."""
+
+    def __init__(self, target: Target):
+        self.target = target
+
+    def __call__(self, *args, **kwargs):
+        return self.target.compute(*args, **kwargs)
+
+    def __repr__(self) -> str:
+        return f"<{self.target.function}>"
 
 
 #: every target, in the order of the report
 TARGETS: dict[str, Target] = {t.name: t for t in (
-    Target("fig3", "figure", "Fig. 3", fig3),
-    Target("fig5", "figure", "Fig. 5", fig5),
-    Target("fig6", "figure", "Fig. 6", fig6),
-    Target("fig7", "figure", "Fig. 7", fig7),
-    Target("fig8", "figure", "Fig. 8", fig8),
-    Target("fig9", "figure", "Fig. 9", fig9),
-    Target("table1", "table", "Table 1", table1),
-    Target("table2", "table", "Table 2", table2),
-    Target("table3", "table", "Table 3", table3),
+    Target("fig3", "figure", "Fig. 3", "samtb.reproduce.kane:fig3"),
+    Target("fig5", "figure", "Fig. 5", "samtb.reproduce.fgm:fig5"),
+    Target("fig6", "figure", "Fig. 6", "samtb.reproduce.fgm:fig6"),
+    Target("fig7", "figure", "Fig. 7", "samtb.reproduce.fgm:fig7"),
+    Target("fig8", "figure", "Fig. 8", "samtb.reproduce.fgm:fig8"),
+    Target("fig9", "figure", "Fig. 9", "samtb.reproduce.fgm:fig9"),
+    Target("table1", "table", "Table 1", "samtb.reproduce.tables:table1"),
+    Target("table2", "table", "Table 2", "samtb.reproduce.tables:table2"),
+    Target("table3", "table", "Table 3", "samtb.reproduce.tables:table3"),
 )}
 
 #: figure name -> study function (``FIGURES["fig6"](StudyOptions(quick=True))``)
-FIGURES: dict[str, Callable] = {n: t.compute for n, t in TARGETS.items() if t.kind == "figure"}
+FIGURES: dict[str, Callable] = {n: _Deferred(t) for n, t in TARGETS.items() if t.kind == "figure"}
 #: table name -> reproduction function
-TABLES: dict[str, Callable] = {n: t.compute for n, t in TARGETS.items() if t.kind == "table"}
+TABLES: dict[str, Callable] = {n: _Deferred(t) for n, t in TARGETS.items() if t.kind == "table"}
 #: the names that stand for several targets
 GROUPS: dict[str, tuple[str, ...]] = {"tables": tuple(TABLES), "figures": tuple(FIGURES),
                                       "all": tuple(TABLES) + tuple(FIGURES)}
@@ -76,3 +92,15 @@ def expand(target: str) -> tuple[list[str], list[str]]:
         raise CaseError("target", target, f"must be one of {CHOICES}")
     names = GROUPS.get(target, (target,))
     return [n for n in names if n in TABLES], [n for n in names if n in FIGURES]
+
+
+_COMMON = ("AGREE", "CLEAR", "CONVERGED", "Claim", "Curve", "Panel", "Study", "StudyOptions", "Table")
+
+
+def __getattr__(name: str):
+    """The study functions and the records of :mod:`samtb.reproduce.common`, imported when first used."""
+    if name in TARGETS:
+        return TARGETS[name].compute
+    if name in _COMMON:
+        return getattr(importlib.import_module("samtb.reproduce.common"), name)
+    raise AttributeError(f"module 'samtb.reproduce' has no attribute {name!r}")
