@@ -58,10 +58,8 @@ def van_der_pol(t, y, args):
 
 
 def fd_jacobian(fun, jac_scale):
-    """samtb's scipy-path Jacobian (samtb.solve.integrate._fd_jacobian)."""
-    from samtb.solve.integrate import _fd_jacobian
-
-    return lambda t, y: _fd_jacobian(fun, t, y, fun(t, y), jac_scale)
+    """samtb's difference Jacobian (samtb.solve.radau.difference_jacobian, as the scipy engine calls it)."""
+    return lambda t, y: R.difference_jacobian(fun, t, y, fun(t, y), jac_scale)
 
 
 def spring_chain(masses=11, k_min=1.0, k_max=1e6):
@@ -105,8 +103,8 @@ def compare(name, fun_nb, fun_py, args, y0, t_end, t_eval, rtol, atol, repeat):
 
     kernel()  # warm-up: compile or load from the cache
     t_k, out = best_of(repeat, kernel)
-    status, _, _, samples, steps, nfev, njev, nlu = out
-    assert status == 0, status
+    assert out.status == 0, out.status
+    samples, steps = out.samples, out.n_steps
     jac = fd_jacobian(fun_py, jac_scale)
     t_s, sol = best_of(repeat, lambda: solve_ivp(fun_py, (0.0, t_end), y0, method="Radau", t_eval=t_eval,
                                                 rtol=rtol, atol=atol, jac=jac))
@@ -122,8 +120,8 @@ def compare(name, fun_nb, fun_py, args, y0, t_end, t_eval, rtol, atol, repeat):
           f"{(t_s / steps_s) / (t_k / steps):9.1f}")
     print(f"  {'scipy, default num_jac':28s}{steps_d:7d}{t_d:11.4f}{1e6 * t_d / steps_d:10.2f}"
           f"{(t_d / steps_d) / (t_k / steps):9.1f}")
-    print(f"  kernel n_fev {nfev}, n_jev {njev}, n_lu {nlu}; scipy (FD jac) nfev {sol.nfev} + jac, njev {sol.njev},"
-          f" nlu {sol.nlu}; max |kernel - scipy| = {diff.max():.2g} tolerance units")
+    print(f"  kernel n_fev {out.n_fev}, n_jev {out.n_jev}, n_lu {out.n_lu}; scipy (FD jac) nfev {sol.nfev} + jac,"
+          f" njev {sol.njev}, nlu {sol.nlu}; max |kernel - scipy| = {diff.max():.2g} tolerance units")
     return (t_s / steps_s) / (t_k / steps)
 
 

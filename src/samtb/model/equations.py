@@ -275,6 +275,10 @@ class Model:
         Returns ``(M, h)`` of shapes ``(..., n+1, n+1)`` and ``(..., n+1)`` with
         ``M @ [theta_ddot, q_ddot] + h = [tau, 0]``; leading axes of ``q``, ``qd``
         and ``theta_dot`` are batch axes.
+
+        This readable numpy form is the source of the equations; :func:`samtb.solve.kernels._assemble`
+        is its compiled twin (explicit loops, one state), held equal to round-off by
+        ``tests/solve/test_kernels.py``.
         """
         k = self.kinematics(q, qd) if kin is None else kin
         nt = self.n_translational

@@ -18,12 +18,41 @@ and :math:`\ddot\theta = \frac{\omega_0}{T}(1 - \cos\frac{2\pi t}{T})` on the ra
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Union
 
 import numpy as np
 
-__all__ = ["SpinUp", "ConstantSpeed", "CallableMotion", "TabulatedMotion", "FreeHub", "Motion", "Prescribed"]
+__all__ = ["SpinUp", "ConstantSpeed", "CallableMotion", "TabulatedMotion", "FreeHub", "Motion", "Prescribed",
+           "spin_up_law", "constant_speed_law", "sine_pulse_law"]
+
+
+# The closed-form laws as scalar functions of plain floats and ``math`` only: the motion objects
+# below call them, and samtb.solve.kernels compiles the same functions with numba, so the numpy and
+# the compiled engine evaluate one source (tests/solve/test_kernels.py holds the compiled copies
+# equal to these, bit for bit).
+def spin_up_law(omega: float, ramp_time: float, t: float):
+    """(theta, theta_dot, theta_ddot) of the spin-up of paper eq. 23 (see the module docstring)."""
+    w, T = omega, ramp_time
+    if t <= T:
+        c = 2.0 * math.pi / T
+        theta = w * t * t / (2.0 * T) + w * T / (4.0 * math.pi**2) * (math.cos(c * t) - 1.0)
+        return theta, w * t / T - w / (2.0 * math.pi) * math.sin(c * t), w / T * (1.0 - math.cos(c * t))
+    return w * T / 2.0 + w * (t - T), w, 0.0
+
+
+def constant_speed_law(omega: float, angle: float, t: float):
+    """(theta, theta_dot, theta_ddot) of a constant speed ``omega`` from ``angle`` at t = 0."""
+    return angle + omega * t, omega, 0.0
+
+
+def sine_pulse_law(amplitude: float, duration: float, t: float) -> float:
+    r"""Torque :math:`\tau = a\sin^2(\pi t/d)` for :math:`0 \le t \le d`, else 0."""
+    if 0.0 <= t <= duration:
+        s = math.sin(math.pi * t / duration)
+        return amplitude * s * s
+    return 0.0
 
 
 @dataclass(frozen=True)
@@ -40,12 +69,7 @@ class SpinUp:
             raise ValueError(f"ramp_time must be a finite number > 0, got {self.ramp_time!r}")
 
     def __call__(self, t: float):
-        w, T = self.omega, self.ramp_time
-        if t <= T:
-            c = 2.0 * np.pi / T
-            theta = w * t * t / (2.0 * T) + w * T / (4.0 * np.pi**2) * (np.cos(c * t) - 1.0)
-            return theta, w * t / T - w / (2.0 * np.pi) * np.sin(c * t), w / T * (1.0 - np.cos(c * t))
-        return w * T / 2.0 + w * (t - T), w, 0.0
+        return spin_up_law(self.omega, self.ramp_time, t)
 
 
 @dataclass(frozen=True)
@@ -63,7 +87,7 @@ class ConstantSpeed:
     steady_start: bool = True
 
     def __call__(self, t: float):
-        return self.angle + self.omega * t, self.omega, 0.0
+        return constant_speed_law(self.omega, self.angle, t)
 
 
 @dataclass(frozen=True)
@@ -154,9 +178,7 @@ class _SinePulse:
     duration: float
 
     def __call__(self, t):
-        if 0.0 <= t <= self.duration:
-            return self.amplitude * np.sin(np.pi * t / self.duration) ** 2
-        return 0.0
+        return sine_pulse_law(self.amplitude, self.duration, t)
 
 
 @dataclass(frozen=True)

@@ -30,16 +30,16 @@ the result up to that time.
 
 from __future__ import annotations
 
-import functools
 import time as _time
 from dataclasses import dataclass
+from typing import Callable, NamedTuple
 
 import numpy as np
 import scipy.linalg
 from scipy.integrate import Radau, BDF
 
 from samtb.common.errors import SimulationError
-from samtb.solve import kernels
+from samtb.solve import kernels, radau
 from samtb.model.equations import Model
 from samtb.model.motion import ConstantSpeed, FreeHub, Motion
 from samtb.solve.results import SimulationResult, SolverStats
@@ -154,83 +154,80 @@ class _System:
         return np.concatenate([qd, qdd])
 
 
-def _fd_jacobian(fun, t, y, f0, scale):
-    h = np.sqrt(np.finfo(float).eps) * np.maximum(np.abs(y), scale)
-    jac = np.empty((y.size, y.size))
-    for k in range(y.size):         # one column per state; the state is small (2n + 2)
-        yk = y.copy()
-        yk[k] += h[k]
-        jac[:, k] = (fun(t, yk) - f0) / (yk[k] - y[k])
-    return jac
+def _hub_history(motion: Motion, t: np.ndarray, args: kernels.KernelArgs) -> np.ndarray:
+    """The hub motion at the output times as :func:`samtb.solve.kernels.outputs` takes it.
+
+    A law the kernel knows is evaluated compiled (:func:`samtb.solve.kernels.hub_history`), any
+    other by the motion object; both evaluate the laws of :mod:`samtb.model.motion`.
+    """
+    if args.law.kind != kernels.NO_LAW:
+        return kernels.hub_history(args, t)
+    if args.free:
+        return np.array([float(motion.torque(ti)) for ti in t], dtype=float).reshape(t.size, 1)
+    return np.array([motion(ti) for ti in t], dtype=float).reshape(t.size, 3)
 
 
-def _outputs_compiled(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *, args=None) -> dict:
-    """Derived histories at the output times by the compiled kernel (same quantities as :func:`_outputs`)."""
-    n = model.n
-    length = model.beam.length
-    if model.rot_hub:
-        rot = model.beam.properties(model.quadrature.xi).rotary_inertia * model.quadrature.weights * length
-    else:
-        rot = np.zeros(0)
-    ei0 = float(model.beam.properties(np.zeros(1)).bending_stiffness[0])
+def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *,
+             args: kernels.KernelArgs | None = None) -> dict:
+    """Derived histories at the output times, for both engines: :func:`samtb.solve.kernels.outputs`.
+
+    ``args``: the kernel record the compiled engine integrated with (default: packed here, for any
+    motion).
+    """
     if args is None:
-        args = kernels.pack(model, motion)
-    table = kernels.outputs(args, np.ascontiguousarray(t), np.ascontiguousarray(states),
-                            rot, np.ascontiguousarray(model.psi_map), np.ascontiguousarray(model.psi_slope_root),
-                            ei0, length)
+        args = kernels.pack(model, motion, strict=False)
+    t = np.ascontiguousarray(t, dtype=float)
+    states = np.ascontiguousarray(states, dtype=float)
+    table = kernels.outputs(args, kernels.pack_outputs(model), t, states, _hub_history(motion, t, args))
     out = {name: table[:, k].copy() for k, name in enumerate(kernels.OUTPUT_COLUMNS)}
-    off = 1 if isinstance(motion, FreeHub) else 0
+    n = model.n
+    off = 1 if args.free else 0
     out["q"] = states[:, off : off + n].copy()
     out["q_dot"] = states[:, 2 * off + n :].copy()
     return out
 
 
-def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray) -> dict:
-    """Derived histories at the output times, all times in one batched evaluation of the model."""
-    free = isinstance(motion, FreeHub)
-    n = model.n
-    if free:
-        th, q, thd, qd = states[:, 0], states[:, 1 : n + 1], states[:, n + 1], states[:, n + 2 :]
-        tau = np.array([motion.torque(ti) for ti in t])
-    else:
-        q, qd = states[:, :n], states[:, n:]
-        hub = np.array([motion(ti) for ti in t]).reshape(t.size, 3)
-        th, thd, thdd = hub[:, 0], hub[:, 1], hub[:, 2]
-    kin = model.kinematics(q, qd)
-    mass, h = model.mass_and_bias(q, qd, thd, kin)
-    if free:
-        rhs = -h
-        rhs[:, 0] += tau
-        acc = np.linalg.solve(mass, rhs[..., None])[..., 0]
-        thdd, qdd = acc[:, 0], acc[:, 1:]
-    else:
-        rhs = -h[:, 1:] - mass[:, 1:, 0] * thdd[:, None]
-        qdd = np.linalg.solve(mass[:, 1:, 1:], rhs[..., None])[..., 0]
-        tau = mass[:, 0, 0] * thdd + np.sum(mass[:, 0, 1:] * qdd, axis=1) + h[:, 0]
-    m = model.node_mass.size
-    nt = model.n_translational
-    r0, length = model.hub.radius, model.beam.length
-    x, y = kin.x[:, :m], kin.y[:, :m]
-    w, wd = thd[:, None], thdd[:, None]
-    ax = (kin.jx @ qdd[:, :nt, None])[..., 0] + kin.xc - 2 * w * kin.yd - wd * y - w * w * x
-    ay = (kin.jy @ qdd[:, :nt, None])[..., 0] + kin.yc + 2 * w * kin.xd + wd * x - w * w * y
-    mw = model.node_mass
-    moment = ((x - r0) * ay - y * ax) @ mw        # hub on beam, about the root point, counter-clockwise
-    if model.rot_hub:
-        wri = model.beam.properties(model.quadrature.xi).rotary_inertia * model.quadrature.weights * length
-        moment += (thdd[:, None] + qdd @ model.psi_map.T) @ wri
-    ei0 = model.beam.properties(np.zeros(1)).bending_stiffness[0]
-    v = np.concatenate([thd[:, None], qd], axis=1)
-    mv = (mass @ v[..., None])[..., 0]
-    return {
-        "theta": th, "theta_dot": thd, "theta_ddot": thdd,
-        "u_tip": kin.x[:, -1] - r0 - length, "v_tip": kin.y[:, -1], "torque": tau,
-        "root_axial_force": -(ax @ mw), "root_shear_force": -(ay @ mw), "root_bending_moment": -moment,
-        "root_bending_moment_elastic": ei0 * (q @ model.psi_slope_root),
-        "kinetic_energy": 0.5 * np.sum(v * mv, axis=1),
-        "strain_energy": 0.5 * np.sum(q * (q @ model.stiffness), axis=1),
-        "angular_momentum": mv[:, 0], "q": q.copy(), "q_dot": qd.copy(),
-    }
+@dataclass(frozen=True, eq=False)
+class IntegrationSetup:
+    """One integration as both engines run it: the system, its initial state and the error control.
+
+    ``atol`` and ``jac_scale`` are per state component; ``jac_scale`` is the step floor of the
+    difference Jacobian (:func:`samtb.solve.radau.difference_jacobian`), ``atol / rtol``.
+    """
+
+    system: _System
+    y0: np.ndarray
+    duration: float
+    t_eval: np.ndarray
+    rtol: float
+    atol: np.ndarray
+    jac_scale: np.ndarray
+    max_step: float
+    max_slope: float
+    method: str
+    progress: Callable[[float], None] | None = None
+
+    @property
+    def model(self) -> Model:
+        return self.system.model
+
+    @property
+    def alpha_rows(self) -> slice:
+        """The slope coefficients A in the state vector."""
+        return slice(1, self.model.n_alpha + 1) if self.system.free else slice(0, self.model.n_alpha)
+
+
+class _Outcome(NamedTuple):
+    """What an engine hands back: the samples it filled, where it stopped and why, its counts."""
+
+    samples: np.ndarray
+    filled: int
+    t_stop: float
+    failure: str | None
+    steps: int
+    rhs_evaluations: int
+    jacobian_evaluations: int
+    lu_decompositions: int
 
 
 def simulate_model(
@@ -307,27 +304,25 @@ def simulate_model(
         raise ValueError("engine 'compiled' needs numba, method 'Radau' and a spin-up, constant-speed, "
                          "constant-torque or pulse-torque hub; use engine 'auto' or 'scipy'")
     compiled = engine != "scipy" and compiled_ok
-    if compiled:    # the kernel arguments, packed once for the integration and the derived outputs
-        args = kernels.pack(model, motion, max_slope)
-        run = functools.partial(_run_compiled, args=args)
-        derive = functools.partial(_outputs_compiled, args=args)
-    else:
-        run, derive = _run_scipy, _outputs
+    # the kernel record, packed once for the integration (compiled engine) and the derived outputs
+    args = kernels.pack(model, motion, max_slope, strict=compiled)
+    setup = IntegrationSetup(system=system, y0=y0, duration=float(duration), t_eval=t_eval, rtol=tolerances.rtol,
+                             atol=atol, jac_scale=jac_scale, max_step=max_step, max_slope=max_slope, method=method,
+                             progress=progress)
     start = _time.perf_counter()
-    samples, filled, t_stop, failure, counts = run(
-        system, model, motion, y0, duration, t_eval, tolerances.rtol, atol, jac_scale, max_step, max_slope,
-        method, progress)
+    run = _run_compiled(setup, args) if compiled else _run_scipy(setup)
     wall = _time.perf_counter() - start
     stats = SolverStats(
-        method=f"{method} (compiled)" if compiled else method, steps=counts[0], rhs_evaluations=counts[1],
-        jacobian_evaluations=counts[2], lu_decompositions=counts[3], wall_time=wall,
-        status="failed" if failure else "success", message=failure or "",
+        method=f"{method} (compiled)" if compiled else method, steps=run.steps,
+        rhs_evaluations=run.rhs_evaluations, jacobian_evaluations=run.jacobian_evaluations,
+        lu_decompositions=run.lu_decompositions, wall_time=wall,
+        status="failed" if run.failure else "success", message=run.failure or "",
     )
-    t_out = t_eval[:filled]
-    out = derive(model, motion, t_out, samples[:filled])
+    t_out = t_eval[: run.filled]
+    out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
     result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
-    if failure is not None:
-        raise SimulationError(f"simulation stopped at t = {t_stop:.6g} s: {failure}", float(t_stop), result)
+    if run.failure is not None:
+        raise SimulationError(f"simulation stopped at t = {run.t_stop:.6g} s: {run.failure}", run.t_stop, result)
     return result
 
 
@@ -335,17 +330,18 @@ def _divergence_message(slope: float, limit: float) -> str:
     return f"the beam diverged: slope angle reached {slope:.3g} rad (limit {limit:.3g})"
 
 
-def _run_scipy(system, model, motion, y0, duration, t_eval, rtol, atol, jac_scale, max_step, max_slope, method,
-               progress):
-    """Step scipy's solver from Python, sampling the dense output at ``t_eval``."""
+def _run_scipy(setup: IntegrationSetup) -> _Outcome:
+    """Step scipy's solver from Python, sampling the dense output at ``setup.t_eval``."""
+    system, model, t_eval, y0 = setup.system, setup.model, setup.t_eval, setup.y0
     njev = 0
 
     def jac(t, y):
         nonlocal njev
         njev += 1
-        return _fd_jacobian(system, t, y, system(t, y), jac_scale)
+        return radau.difference_jacobian(system, t, y, system(t, y), setup.jac_scale)
 
-    solver = _SOLVERS[method](system, 0.0, y0, duration, rtol=rtol, atol=atol, jac=jac, max_step=max_step)
+    solver = _SOLVERS[setup.method](system, 0.0, y0, setup.duration, rtol=setup.rtol, atol=setup.atol, jac=jac,
+                                    max_step=setup.max_step)
     samples = np.empty((t_eval.size, y0.size))
     filled = 0
     if t_eval[0] <= 0.0:
@@ -353,7 +349,7 @@ def _run_scipy(system, model, motion, y0, duration, t_eval, rtol, atol, jac_scal
         filled = 1
     steps = 0
     failure = None
-    alpha_rows = slice(1, model.n_alpha + 1) if system.free else slice(0, model.n_alpha)
+    alpha_rows = setup.alpha_rows
     while solver.status == "running":
         try:
             message = solver.step()
@@ -369,38 +365,36 @@ def _run_scipy(system, model, motion, y0, duration, t_eval, rtol, atol, jac_scal
             failure = "the state became non-finite"
             break
         slope = np.max(np.abs(model.phi_alpha @ y[alpha_rows]))
-        if slope > max_slope:
-            failure = _divergence_message(slope, max_slope)
+        if slope > setup.max_slope:
+            failure = _divergence_message(slope, setup.max_slope)
             break
         stop = np.searchsorted(t_eval, solver.t, side="right")
         if stop > filled:
             samples[filled:stop] = solver.dense_output()(t_eval[filled:stop]).T
             filled = stop
-        if progress is not None:
-            progress(solver.t)
-    counts = (steps, system.nfev, njev, getattr(solver, "nlu", 0))
-    return samples, filled, float(solver.t), failure, counts
+        if setup.progress is not None:
+            setup.progress(solver.t)
+    return _Outcome(samples, filled, float(solver.t), failure, steps, system.nfev, njev, getattr(solver, "nlu", 0))
 
 
 _COMPILED_FAILURES = {1: "step size became too small", 2: "the state became non-finite",
                       3: "the Newton iteration met a singular matrix"}
 
 
-def _run_compiled(system, model, motion, y0, duration, t_eval, rtol, atol, jac_scale, max_step, max_slope, method,
-                  progress, *, args):
+def _run_compiled(setup: IntegrationSetup, args: kernels.KernelArgs) -> _Outcome:
     """The whole integration in one compiled call (:mod:`samtb.solve.radau` over :mod:`samtb.solve.kernels`)."""
-    from samtb.solve import radau
-
-    status, t_stop, filled, samples, steps, nfev, njev, nlu = radau.radau_integrate(
-        kernels.rhs, kernels.check, args, 0.0, y0, duration, t_eval, rtol, atol, jac_scale, max_step, 0.0)
+    model = setup.model
+    run = radau.radau_integrate(kernels.rhs, kernels.check, args, 0.0, setup.y0, setup.duration, setup.t_eval,
+                                setup.rtol, setup.atol, setup.jac_scale, setup.max_step, 0.0)
     failure = None
-    if status >= 10:
-        last = samples[filled - 1] if filled else y0
-        rows = slice(1, model.n_alpha + 1) if system.free else slice(0, model.n_alpha)
+    if run.status >= 10:
+        last = run.samples[run.n_filled - 1] if run.n_filled else setup.y0
         # the stopping state itself is past the limit; the last sample is the last one kept
-        failure = _divergence_message(max(max_slope, float(np.max(np.abs(model.phi_alpha @ last[rows])))), max_slope)
-    elif status != 0:
-        failure = _COMPILED_FAILURES.get(status, f"the compiled integrator failed (status {status})")
-    if progress is not None:
-        progress(t_stop)
-    return samples, int(filled), float(t_stop), failure, (int(steps), int(nfev), int(njev), int(nlu))
+        slope = float(np.max(np.abs(model.phi_alpha @ last[setup.alpha_rows])))
+        failure = _divergence_message(max(setup.max_slope, slope), setup.max_slope)
+    elif run.status != 0:
+        failure = _COMPILED_FAILURES.get(run.status, f"the compiled integrator failed (status {run.status})")
+    if setup.progress is not None:
+        setup.progress(run.t_reached)
+    return _Outcome(run.samples, int(run.n_filled), float(run.t_reached), failure, int(run.n_steps), int(run.n_fev),
+                    int(run.n_jev), int(run.n_lu))

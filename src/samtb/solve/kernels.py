@@ -1,30 +1,43 @@
-r"""Compiled (numba) right-hand side of the SAMTB equations of motion.
+r"""Compiled (numba) right-hand side of the SAMTB equations of motion, and the derived outputs of both engines.
 
-The same equations as :meth:`samtb.model.equations.Model.mass_and_bias` — the mass
+The equations of :meth:`samtb.model.equations.Model.mass_and_bias` — the mass
 matrix :math:`\int\rho A\,L^TL\,ds` and bias :math:`\int\rho A\,L^Tb\,ds + Kq`
 assembled from the cumulative-integration operator — written as one
-compiled function, so that a compiled integrator (:mod:`samtb.solve.radau`) can call
-it without returning to Python. The arithmetic is identical to the numpy
-path; ``tests/test_kernels.py`` checks that both agree to round-off.
+compiled function (:func:`_assemble`), so that a compiled integrator (:mod:`samtb.solve.radau`)
+can call it without returning to Python. The numpy method is the readable reference
+and the source of the equations; :func:`_assemble` is its compiled twin, the same arithmetic
+in explicit loops, and ``tests/solve/test_kernels.py`` holds both equal to round-off.
 
-Hub motions and torques known to the kernel (others use the numpy path):
+:func:`outputs` (torque, root loads, energies, ...) is the one implementation of the derived
+histories: both engines of :mod:`samtb.solve.integrate` call it, with the hub motion sampled
+at the output times by the caller.
+
+Hub motions and torques known to the kernel (others use the numpy path for the integration):
 
 * prescribed: spin-up (paper eq. 23) and constant speed;
 * free hub: constant torque and the smooth sin^2 pulse.
 
-``pack(model, motion)`` flattens a model and a motion into the tuple of
-arrays and numbers the kernels take; the state layout is the one of
-:mod:`samtb.solve.integrate` (prescribed ``[q, q_dot]``, free ``[theta, q, theta_dot, q_dot]``).
+Their closed forms are the scalar functions of :mod:`samtb.model.motion`
+(:func:`~samtb.model.motion.spin_up_law`, :func:`~samtb.model.motion.constant_speed_law`,
+:func:`~samtb.model.motion.sine_pulse_law`), which the motion objects call and which are
+compiled here: one source. numba's on-disk cache checks only the file of the cached function,
+so after editing those laws, touch this file (or clear ``__pycache__``) to recompile the kernels.
+
+``pack(model, motion)`` gathers a model and a motion into a :class:`KernelArgs` record, the
+named fields the kernels read; the state layout is the one of :mod:`samtb.solve.integrate`
+(prescribed ``[q, q_dot]``, free ``[theta, q, theta_dot, q_dot]``).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from samtb.model.equations import Model
-from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, _Constant, _SinePulse
+from samtb.model.motion import (ConstantSpeed, FreeHub, SpinUp, _Constant, _SinePulse, constant_speed_law,
+                                sine_pulse_law, spin_up_law)
 
 try:  # numba is optional: without it samtb keeps its numpy/scipy path
     from numba import njit
@@ -38,13 +51,74 @@ except ImportError:  # pragma: no cover - exercised only where numba is missing
             return f
         return wrap if not (args and callable(args[0])) else args[0]
 
-__all__ = ["HAVE_NUMBA", "supported", "pack", "rhs", "check", "mass_and_bias", "outputs", "compiled_cache_present"]
+__all__ = ["HAVE_NUMBA", "supported", "pack", "pack_outputs", "hub_law", "rhs", "check", "mass_and_bias",
+           "outputs", "hub_history", "compiled_cache_present", "KernelArgs", "OutputArgs", "HubLaw",
+           "OUTPUT_COLUMNS"]
 
-_KIND = {"exact": 0, "hybrid": 1, "linear": 2}
+# Codes of the axial kinematics (Model.kinematics_kind); numba freezes module-level integers as constants.
+EXACT, HYBRID, LINEAR = 0, 1, 2
+KINEMATICS_CODES = {"exact": EXACT, "hybrid": HYBRID, "linear": LINEAR}
+
+# Codes of the hub laws the kernel evaluates. NO_LAW: a motion only Python evaluates (the scipy
+# engine); the record then serves :func:`outputs`, which takes the hub motion as samples.
+NO_LAW, SPIN_UP, CONSTANT_SPEED, CONSTANT_TORQUE, SINE_PULSE = -1, 0, 1, 2, 3
+
+
+class HubLaw(NamedTuple):
+    """A hub law by code and its parameters (unused ones 0).
+
+    ``SPIN_UP``: ``omega`` [rad/s], ``ramp_time`` [s]; ``CONSTANT_SPEED``: ``omega``, ``angle`` [rad];
+    ``CONSTANT_TORQUE``: ``torque`` [N m]; ``SINE_PULSE``: ``torque`` (amplitude), ``pulse_duration`` [s].
+    """
+
+    kind: int
+    omega: float = 0.0
+    ramp_time: float = 0.0
+    angle: float = 0.0
+    torque: float = 0.0
+    pulse_duration: float = 0.0
+
+
+class KernelArgs(NamedTuple):
+    """What the compiled kernels read, by name (a numba-typed record: one compilation per field types).
+
+    Scalars are coerced to one Python type each (bool, int, float) so that every model has the same
+    numba type. ``blocks`` (E, p, p) and ``weights`` (E, p) are the diagonal blocks and the element
+    weights of the block lower-triangular cumulative operator (:func:`_cumulate`).
+    """
+
+    kinematics: int            # EXACT, HYBRID or LINEAR
+    n_alpha: int
+    n_epsilon: int
+    n: int                     # flexible coordinates
+    free: bool                 # state layout: free hub [theta, q, theta_dot, q_dot], else [q, q_dot]
+    hub_radius: float          # r0 [m]
+    hub_inertia: float         # J_h [kg m^2]
+    rot_hub: float             # int rho I ds [kg m^2] (0 without rotary inertia)
+    max_slope: float           # divergence limit of check() [rad]
+    law: HubLaw
+    phi_alpha: np.ndarray
+    phi_epsilon: np.ndarray
+    blocks: np.ndarray
+    weights: np.ndarray
+    node_mass: np.ndarray
+    stiffness: np.ndarray
+    rot_mass: np.ndarray
+    rot_coupling: np.ndarray
+
+
+class OutputArgs(NamedTuple):
+    """The model arrays only :func:`outputs` reads."""
+
+    rot_nodes: np.ndarray       # rho I w l at the nodes (empty without rotary inertia)
+    psi_map: np.ndarray
+    psi_slope_root: np.ndarray
+    ei0: float                  # EI at the root [N m^2]
+    length: float               # l [m]
 
 
 def compiled_cache_present() -> bool:
-    """Whether numba's on-disk cache of the kernels exists (else the next compiled run compiles, ~30 s)."""
+    """Whether numba's on-disk cache of the kernels exists (else the next compiled run compiles them first)."""
     from pathlib import Path
 
     cache = Path(__file__).with_name("__pycache__")
@@ -60,51 +134,92 @@ def supported(motion) -> bool:
     return False
 
 
-def pack(model: Model, motion, max_slope: float = math.pi):
-    """The kernel arguments of ``model`` under ``motion``: a tuple of arrays and floats."""
+def hub_law(motion, *, strict: bool = True) -> HubLaw:
+    """The :class:`HubLaw` of ``motion``; an unsupported motion raises ValueError, or is ``NO_LAW`` if not ``strict``."""
     if isinstance(motion, SpinUp):
-        mode, p = 0, (motion.omega, motion.ramp_time, 0.0)
-    elif isinstance(motion, ConstantSpeed):
-        mode, p = 1, (motion.omega, motion.angle, 0.0)
-    elif isinstance(motion, FreeHub) and isinstance(motion.torque, _Constant):
-        mode, p = 2, (motion.torque.value, 0.0, 0.0)
-    elif isinstance(motion, FreeHub) and isinstance(motion.torque, _SinePulse):
-        mode, p = 3, (motion.torque.amplitude, motion.torque.duration, 0.0)
-    else:
+        return HubLaw(SPIN_UP, omega=float(motion.omega), ramp_time=float(motion.ramp_time))
+    if isinstance(motion, ConstantSpeed):
+        return HubLaw(CONSTANT_SPEED, omega=float(motion.omega), angle=float(motion.angle))
+    if isinstance(motion, FreeHub) and isinstance(motion.torque, _Constant):
+        return HubLaw(CONSTANT_TORQUE, torque=float(motion.torque.value))
+    if isinstance(motion, FreeHub) and isinstance(motion.torque, _SinePulse):
+        return HubLaw(SINE_PULSE, torque=float(motion.torque.amplitude),
+                      pulse_duration=float(motion.torque.duration))
+    if strict:
         raise ValueError(f"the compiled kernel does not support the motion {motion!r}")
+    return HubLaw(NO_LAW)
+
+
+def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = True) -> KernelArgs:
+    """The kernel arguments of ``model`` under ``motion`` (``strict=False``: any motion, for :func:`outputs`)."""
     c = np.ascontiguousarray
-    ints = np.array([_KIND[model.kinematics_kind], model.n_alpha, model.n_epsilon, model.n, mode], dtype=np.int64)
-    floats = np.array([model.hub.radius, model.hub.moment_of_inertia, model.rot_hub, max_slope, *p])
     # The cumulative operator is block lower triangular: a dense product wastes (elements - 1)/elements
     # of its flops. Keep the diagonal blocks (E, p, p) and the element weights (E, p) instead.
     e, pts = model.options.elements, model.options.quadrature_points
     cum = model.cumulative
     blocks = np.stack([cum[i * pts : (i + 1) * pts, i * pts : (i + 1) * pts] for i in range(e)])
     weights = cum[-1].reshape(e, pts)
-    return (
-        ints, floats, c(model.phi_alpha), c(model.phi_epsilon), c(blocks), c(weights), c(model.node_mass),
-        c(model.stiffness), c(model.rot_mass), c(model.rot_coupling),
+    return KernelArgs(
+        kinematics=KINEMATICS_CODES[model.kinematics_kind], n_alpha=int(model.n_alpha),
+        n_epsilon=int(model.n_epsilon), n=int(model.n), free=isinstance(motion, FreeHub),
+        hub_radius=float(model.hub.radius), hub_inertia=float(model.hub.moment_of_inertia),
+        rot_hub=float(model.rot_hub), max_slope=float(max_slope), law=hub_law(motion, strict=strict),
+        phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
+        node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
+        rot_coupling=c(model.rot_coupling),
     )
 
 
+def pack_outputs(model: Model) -> OutputArgs:
+    """The :class:`OutputArgs` of ``model``."""
+    length = float(model.beam.length)
+    if model.rot_hub:
+        rot = model.beam.properties(model.quadrature.xi).rotary_inertia * model.quadrature.weights * length
+    else:
+        rot = np.zeros(0)
+    ei0 = float(model.beam.properties(np.zeros(1)).bending_stiffness[0])
+    c = np.ascontiguousarray
+    return OutputArgs(rot_nodes=c(rot, dtype=float), psi_map=c(model.psi_map),
+                      psi_slope_root=c(model.psi_slope_root), ei0=ei0, length=length)
+
+
+_spin_up = njit(cache=True)(spin_up_law)
+_constant_speed = njit(cache=True)(constant_speed_law)
+_sine_pulse = njit(cache=True)(sine_pulse_law)
+
+
 @njit(cache=True)
-def _hub(mode, fl, t):
-    """(theta, theta_dot, theta_ddot) of a prescribed motion; torque (in slot 0) for a free hub."""
-    if mode == 0:
-        w, T = fl[4], fl[5]
-        if t <= T:
-            c = 2.0 * math.pi / T
-            th = w * t * t / (2.0 * T) + w * T / (4.0 * math.pi**2) * (math.cos(c * t) - 1.0)
-            return th, w * t / T - w / (2.0 * math.pi) * math.sin(c * t), w / T * (1.0 - math.cos(c * t))
-        return w * T / 2.0 + w * (t - T), w, 0.0
-    if mode == 1:
-        return fl[5] + fl[4] * t, fl[4], 0.0
-    if mode == 2:
-        return fl[4], 0.0, 0.0
-    if 0.0 <= t <= fl[5]:
-        s = math.sin(math.pi * t / fl[5])
-        return fl[4] * s * s, 0.0, 0.0
-    return 0.0, 0.0, 0.0
+def _prescribed(law, t):
+    """(theta, theta_dot, theta_ddot) of a prescribed law at ``t``."""
+    if law.kind == SPIN_UP:
+        return _spin_up(law.omega, law.ramp_time, t)
+    return _constant_speed(law.omega, law.angle, t)
+
+
+@njit(cache=True)
+def _torque(law, t):
+    """Torque [N m] of a free hub's law at ``t``."""
+    if law.kind == CONSTANT_TORQUE:
+        return law.torque
+    return _sine_pulse(law.torque, law.pulse_duration, t)
+
+
+@njit(cache=True)
+def hub_history(args, t):
+    """The hub motion at the times ``t`` as :func:`outputs` takes it: (theta, theta_dot, theta_ddot) rows
+    for a prescribed motion, one torque column for a free hub."""
+    if args.free:
+        drive = np.empty((t.size, 1))
+        for i in range(t.size):
+            drive[i, 0] = _torque(args.law, t[i])
+        return drive
+    drive = np.empty((t.size, 3))
+    for i in range(t.size):
+        th, thd, thdd = _prescribed(args.law, t[i])
+        drive[i, 0] = th
+        drive[i, 1] = thd
+        drive[i, 2] = thdd
+    return drive
 
 
 @njit(cache=True)
@@ -125,9 +240,13 @@ def _cumulate(blocks, weights, g):
 
 @njit(cache=True)
 def _assemble(args, q, qd, theta_dot):
-    """Mass matrix, bias and the kinematics they came from: (mass, h, x, y, jx, jy, xd, yd, xc, yc, tip)."""
-    ints, fl, pa, pe, blocks, weights, mw, stiff, rot_mass, rot_coupling = args
-    kind, na, ne, n = ints[0], ints[1], ints[2], ints[3]
+    """Mass matrix, bias and the kinematics they came from: (mass, h, x, y, jx, jy, xd, yd, xc, yc, tip).
+
+    The compiled twin of :meth:`samtb.model.equations.Model.mass_and_bias` (the source: same
+    equations, same order of the integrand columns; held equal by ``tests/solve/test_kernels.py``).
+    """
+    kind, na, ne, n = args.kinematics, args.n_alpha, args.n_epsilon, args.n
+    pa, pe, mw, stiff = args.phi_alpha, args.phi_epsilon, args.node_mass, args.stiffness
     nt = na + ne
     m = pa.shape[0]
     k = 4 + 2 * nt
@@ -143,12 +262,12 @@ def _assemble(args, q, qd, theta_dot):
         for j in range(ne):
             e += pe[i, j] * q[na + j]
             ed += pe[i, j] * qd[na + j]
-        if kind == 0:
+        if kind == EXACT:
             ca, sa = math.cos(a), math.sin(a)
             st = 1.0 + e
             fx, fy, fxa, fxe, fya, fye = st * ca, st * sa, -st * sa, ca, st * ca, sa
             fxaa, fxae, fyaa, fyae = -st * ca, -sa, -st * sa, ca
-        elif kind == 1:
+        elif kind == HYBRID:
             fx, fy, fxa, fxe, fya, fye = 1.0 + e - 0.5 * a * a, a, -a, 1.0, 1.0, 0.0
             fxaa, fxae, fyaa, fyae = -1.0, 0.0, 0.0, 0.0
         else:
@@ -164,8 +283,8 @@ def _assemble(args, q, qd, theta_dot):
         for j in range(ne):
             g[i, 4 + na + j] = fxe * pe[i, j]
             g[i, 4 + nt + na + j] = fye * pe[i, j]
-    ig = _cumulate(blocks, weights, g)
-    r0 = fl[0]
+    ig = _cumulate(args.blocks, args.weights, g)
+    r0 = args.hub_radius
     w = theta_dot
     x = np.empty(m)
     y = np.empty(m)
@@ -191,7 +310,7 @@ def _assemble(args, q, qd, theta_dot):
         yd[i] = sy
     mass = np.zeros((n + 1, n + 1))
     h = np.zeros(n + 1)
-    m00 = fl[1] + fl[2]
+    m00 = args.hub_inertia + args.rot_hub
     h0 = 0.0
     for i in range(m):
         wi = mw[i]
@@ -212,10 +331,10 @@ def _assemble(args, q, qd, theta_dot):
         mass[1 + a, 0] = mass[0, 1 + a]
         for b in range(a + 1, nt):
             mass[1 + b, 1 + a] = mass[1 + a, 1 + b]
-    if fl[2] != 0.0:
-        mass[1:, 1:] += rot_mass
-        mass[0, 1:] += rot_coupling
-        mass[1:, 0] += rot_coupling
+    if args.rot_hub != 0.0:
+        mass[1:, 1:] += args.rot_mass
+        mass[0, 1:] += args.rot_coupling
+        mass[1:, 0] += args.rot_coupling
     for a in range(n):
         s = 0.0
         for b in range(n):
@@ -260,7 +379,7 @@ def _spd_solve(a, b):
 
 @njit(cache=True)
 def mass_and_bias(args, q, qd, theta_dot):
-    """Compiled twin of :meth:`samtb.model.equations.Model.mass_and_bias` (single state)."""
+    """Compiled twin of :meth:`samtb.model.equations.Model.mass_and_bias` (the source), for one state."""
     out = _assemble(args, q, qd, theta_dot)
     return out[0], out[1]
 
@@ -268,13 +387,12 @@ def mass_and_bias(args, q, qd, theta_dot):
 @njit(cache=True)
 def rhs(t, y, args):
     """First-order right-hand side dy/dt for the state layout of :mod:`samtb.solve.integrate`."""
-    ints, fl = args[0], args[1]
-    n, mode = ints[3], ints[4]
+    n = args.n
     out = np.empty(y.size)
-    if mode <= 1:
+    if not args.free:
         q = y[:n].copy()
         qd = y[n:].copy()
-        _, thd, thdd = _hub(mode, fl, t)
+        _, thd, thdd = _prescribed(args.law, t)
         mass, h = mass_and_bias(args, q, qd, thd)
         b = -h[1:] - mass[1:, 0] * thdd
         qdd = _spd_solve(np.ascontiguousarray(mass[1:, 1:]), b)
@@ -284,7 +402,7 @@ def rhs(t, y, args):
     q = y[1 : n + 1].copy()
     thd = y[n + 1]
     qd = y[n + 2 :].copy()
-    tau, _, _ = _hub(mode, fl, t)
+    tau = _torque(args.law, t)
     mass, h = mass_and_bias(args, q, qd, thd)
     b = -h
     b[0] += tau
@@ -298,11 +416,9 @@ def rhs(t, y, args):
 @njit(cache=True)
 def check(t, y, args):
     """1 when the slope angle anywhere exceeds the limit (the beam has diverged), else 0."""
-    ints, fl, pa = args[0], args[1], args[2]
-    na, mode = ints[1], ints[4]
-    start = 0 if mode <= 1 else 1
-    alpha = pa @ np.ascontiguousarray(y[start : start + na])
-    return 1 if np.max(np.abs(alpha)) > fl[3] else 0
+    start = 1 if args.free else 0
+    alpha = args.phi_alpha @ np.ascontiguousarray(y[start : start + args.n_alpha])
+    return 1 if np.max(np.abs(alpha)) > args.max_slope else 0
 
 
 #: Columns of :func:`outputs`, in order (the derived histories of :mod:`samtb.solve.results`).
@@ -312,32 +428,42 @@ OUTPUT_COLUMNS = ("theta", "theta_dot", "theta_ddot", "u_tip", "v_tip", "torque"
 
 
 @njit(cache=True)
-def outputs(args, t, states, rot_nodes, psi_map, psi_slope_root, ei0, length):
-    """Derived histories at the output times ``t`` from the sampled ``states`` (one row per time).
+def outputs(args, extra, t, states, drive):
+    r"""Derived histories at the output times ``t`` from the sampled ``states`` (one row per time).
 
-    The same quantities as the numpy path of :func:`samtb.solve.integrate._outputs`: hub angle, speed
-    and acceleration, tip deformation, torque, root loads by force summation, energies and the
-    angular momentum; columns in :data:`OUTPUT_COLUMNS`.
+    The one implementation for both engines. ``args`` is a :class:`KernelArgs` (its hub law is not
+    read: any motion), ``extra`` the :class:`OutputArgs`, ``drive`` the hub motion at ``t`` as
+    :func:`hub_history` gives it (prescribed: theta, theta_dot, theta_ddot; free hub: the torque).
+
+    The flexible accelerations follow from the equations of motion
+    :math:`\mathcal M(\ddot\theta, \ddot q) + h = (\tau, 0)` (prescribed: :math:`\ddot q` and
+    :math:`\tau`; free: :math:`\ddot\theta, \ddot q`); the inertial acceleration of the nodes,
+    :math:`a = J\ddot q + b + \ddot\theta(-y, x)`, gives the root loads by force summation
+    (the hub on the beam, about the root point, counter-clockwise; rotary inertia adds
+    :math:`\int\rho I(\ddot\theta + \ddot\psi)ds` to the moment), :math:`EI(0)\psi'(0)` the
+    elastic root moment, :math:`\tfrac12 v^T\mathcal M v` and :math:`\tfrac12 q^TKq` the energies,
+    :math:`(\mathcal M v)_0` the angular momentum. Columns in :data:`OUTPUT_COLUMNS`.
     """
-    ints, fl = args[0], args[1]
-    na, ne, n, mode = ints[1], ints[2], ints[3], ints[4]
+    na, ne, n = args.n_alpha, args.n_epsilon, args.n
     nt = na + ne
-    mw = args[6]
-    stiff = args[7]
-    m = mw.size
-    r0 = fl[0]
-    out = np.empty((t.size, 13))
+    mw = args.node_mass
+    stiff = args.stiffness
+    rot_nodes = extra.rot_nodes
+    r0 = args.hub_radius
+    out = np.empty((t.size, len(OUTPUT_COLUMNS)))
     for i in range(t.size):
         y = states[i]
-        if mode <= 1:
+        if not args.free:
             q = y[:n].copy()
             qd = y[n:].copy()
-            th, thd, thdd = _hub(mode, fl, t[i])
+            th, thd, thdd = drive[i, 0], drive[i, 1], drive[i, 2]
+            tau = 0.0
         else:
             th, q, thd, qd = y[0], y[1 : n + 1].copy(), y[n + 1], y[n + 2 :].copy()
-            tau, _, _ = _hub(mode, fl, t[i])
+            tau = drive[i, 0]
+            thdd = 0.0
         mass, h, x, yy, jx, jy, xd, yd, xc, yc, tip = _assemble(args, q, qd, thd)
-        if mode <= 1:
+        if not args.free:
             qdd = np.linalg.solve(mass[1:, 1:], -h[1:] - mass[1:, 0] * thdd)
             tau = mass[0, 0] * thdd + mass[0, 1:] @ qdd + h[0]
         else:
@@ -351,7 +477,7 @@ def outputs(args, t, states, rot_nodes, psi_map, psi_slope_root, ei0, length):
         ay = jy @ qt + yc + 2.0 * thd * xd + thdd * x - thd * thd * yy
         moment = ((x - r0) * ay - yy * ax) @ mw
         if rot_nodes.size:
-            moment += (thdd + psi_map @ qdd) @ rot_nodes
+            moment += (thdd + extra.psi_map @ qdd) @ rot_nodes
         v = np.empty(n + 1)
         v[0] = thd
         v[1:] = qd
@@ -359,13 +485,13 @@ def outputs(args, t, states, rot_nodes, psi_map, psi_slope_root, ei0, length):
         out[i, 0] = th
         out[i, 1] = thd
         out[i, 2] = thdd
-        out[i, 3] = tip[0] - r0 - length
+        out[i, 3] = tip[0] - r0 - extra.length
         out[i, 4] = tip[1]
         out[i, 5] = tau
         out[i, 6] = -(ax @ mw)
         out[i, 7] = -(ay @ mw)
         out[i, 8] = -moment
-        out[i, 9] = ei0 * (psi_slope_root @ q)
+        out[i, 9] = extra.ei0 * (extra.psi_slope_root @ q)
         out[i, 10] = 0.5 * (v @ mv)
         out[i, 11] = 0.5 * (q @ (stiff @ q))
         out[i, 12] = mv[0]

@@ -69,7 +69,8 @@ Jacobian. The scipy code is distributed under the BSD 3-clause licence:
 Deviations from scipy
 ---------------------
 * Jacobian: always the forward difference samtb's scipy path passes to
-  ``Radau`` as ``jac`` (:func:`samtb.solve.integrate._fd_jacobian`), column
+  ``Radau`` as ``jac`` (:func:`_fd_jacobian`, the one source of both: compiled here, run
+  as Python by :func:`difference_jacobian`), column
   :math:`k` with step :math:`h_k = \sqrt\epsilon\max(|y_k|, s_k)`
   (``s = jac_scale``), divided by the representable step
   :math:`(y_k + h_k) - y_k`, reusing the already evaluated :math:`f(t, y)`;
@@ -79,9 +80,9 @@ Deviations from scipy
   sparse Jacobian, no adaptive ``num_jac`` factor.
 * Linear algebra: a small LU with partial pivoting (real, and complex kept
   as pairs of reals; pivoting as LAPACK ``getf2``: largest :math:`|re|+|im|`)
-  instead of LAPACK ``getrf``/``getrs``: half the time of ``np.linalg.inv``
-  plus products at n = 22...80 and a smaller residual (measured in
-  ``benchmarks/bench_radau.py``). Each step agrees with scipy's to rounding;
+  instead of LAPACK ``getrf``/``getrs``: cheaper than ``np.linalg.inv``
+  plus products at n = 22...80, with a smaller residual (``benchmarks/bench_radau.py``;
+  figures in ``docs/benchmarks.md``). Each step agrees with scipy's to rounding;
   a rounding difference can flip a marginal accept/reject decision, after
   which the step sequences differ slightly (seen: identical on Van der Pol,
   0.4 % more steps on a 22-state spring chain). scipy's ``lu_factor`` raises
@@ -114,14 +115,13 @@ is compiled for ``fun`` and ``check`` typed as first-class functions
 individual dispatchers: numba keys a dispatcher-typed argument by the
 dispatcher object, which a new process never finds again in the on-disk
 cache, so an ``@njit(cache=True)`` function taking ``fun`` directly is
-recompiled (~10-20 s here) in every process and appends another copy to the
-cache each time. With function types there is one compilation per numba type
-of ``args`` (measured: 7-13 s wall on this 2-core machine, depending on its
-load), stored in ``__pycache__`` next to this module; a new process loads it
-in ~0.3 s. ``fun`` and ``check`` are called through a function pointer (not
-inlined); the price is a few ns per call. Per call of
-:func:`radau_integrate` the overhead is ~0.3 ms (numba typing of ``args``,
-unboxing the two function pointers).
+recompiled in every process and appends another copy to the cache each time.
+With function types there is one compilation per numba type of ``args``,
+stored in ``__pycache__`` next to this module, which a new process loads.
+``fun`` and ``check`` are called through a function pointer (not inlined); each
+call of :func:`radau_integrate` also pays numba's typing of ``args`` and the
+unboxing of the two function pointers. The costs of compiling, loading and
+calling are measured in ``docs/benchmarks.md``.
 
 If numba is not importable the module still imports; calling
 :func:`radau_integrate` then raises :class:`ImportError` (samtb keeps its
@@ -131,10 +131,12 @@ scipy path).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["radau_integrate", "never_stop", "HAVE_NUMBA", "STATUS_MESSAGES", "status_message"]
+__all__ = ["radau_integrate", "RadauResult", "difference_jacobian", "never_stop", "HAVE_NUMBA", "STATUS_MESSAGES",
+           "status_message"]
 
 try:  # pragma: no cover - exercised by the environment, not by a branch of the code
     from numba import njit
@@ -168,6 +170,19 @@ STATUS_MESSAGES = {
     2: "the state became non-finite",
     3: "the Newton matrix could not be factorised (singular or non-finite Jacobian)",
 }
+
+
+class RadauResult(NamedTuple):
+    """What :func:`radau_integrate` returns (a tuple: it also unpacks in this order)."""
+
+    status: int            # 0 reached t_end, 1 step too small, 2 non-finite, 3 not factorisable, >= 10 check()
+    t_reached: float
+    n_filled: int          # rows of ``samples`` filled by the dense output (the others are nan)
+    samples: np.ndarray    # (len(t_eval), len(y0))
+    n_steps: int
+    n_fev: int             # evaluations of fun, the Jacobian's included
+    n_jev: int
+    n_lu: int              # LU factorisations, the real and the complex counted separately
 
 
 def status_message(status: int) -> str:
@@ -409,7 +424,17 @@ def _pymin(a, b):
 # --- pieces that call fun -----------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
 def _fd_jacobian(fun, t, y, f, args, jac_scale, jac, ywork):
-    """Forward-difference Jacobian, column k with step sqrt(eps) max(|y_k|, jac_scale_k)."""
+    r"""Forward-difference Jacobian of ``fun`` at ``(t, y)`` into ``jac``, reusing ``f = fun(t, y, args)``.
+
+    Column :math:`k` is :math:`(f(t, y + h_k e_k) - f(t, y))/((y_k + h_k) - y_k)` with
+    :math:`h_k = \sqrt\epsilon\max(|y_k|, s_k)` (``s = jac_scale``; :math:`\sqrt\epsilon` if that is 0),
+    divided by the representable step. ``ywork`` is a work array of ``len(y)``; ``y`` is not modified.
+
+    samtb's one difference Jacobian: compiled here for :func:`_radau_core`, and run as plain Python
+    (``_fd_jacobian.py_func``) by :func:`difference_jacobian` for the numpy callers (the scipy engine of
+    :mod:`samtb.solve.integrate`, :mod:`samtb.solve.statics`). It lives in this file so that numba's
+    cache, which checks only the file of a cached function, recompiles ``_radau_core`` when it changes.
+    """
     n = y.shape[0]
     sq = math.sqrt(EPS)
     for k in range(n):
@@ -420,10 +445,19 @@ def _fd_jacobian(fun, t, y, f, args, jac_scale, jac, ywork):
             hk = sq
         ywork[k] = y[k] + hk
         dk = ywork[k] - y[k]
-        fk = fun(t, ywork, args)
-        for i in range(n):
-            jac[i, k] = (fk[i] - f[i]) / dk
+        jac[:, k] = (fun(t, ywork, args) - f) / dk
         ywork[k] = y[k]
+
+
+def difference_jacobian(fun, t, y, f0, scale):
+    """The Jacobian of ``fun(t, y)`` (any Python callable) at ``(t, y)`` by :func:`_fd_jacobian`, given
+    ``f0 = fun(t, y)`` and the step floors ``scale``: a new (len(f0), len(y)) array."""
+    y = np.asarray(y, dtype=np.float64)
+    f0 = np.asarray(f0, dtype=np.float64)
+    jac = np.empty((f0.size, y.size))
+    _fd_jacobian.py_func(lambda t_, y_, _: fun(t_, y_), t, y, f0, None, np.broadcast_to(scale, y.shape), jac,
+                         np.empty(y.size))
+    return jac
 
 
 @njit(cache=True, error_model="numpy")
@@ -866,8 +900,8 @@ def radau_integrate(fun, check, args, t0, y0, t_end, t_eval, rtol, atol, jac_sca
 
     Returns
     -------
-    (status, t_reached, n_filled, samples, n_steps, n_fev, n_jev, n_lu)
-        status 0 = reached t_end, 1 = step size too small (scipy's 'failed'), 2 = non-finite
+    RadauResult
+        ``(status, t_reached, n_filled, samples, n_steps, n_fev, n_jev, n_lu)`` by name: status 0 = reached t_end, 1 = step size too small (scipy's 'failed'), 2 = non-finite
         state, 3 = Newton matrix not factorisable (singular or non-finite Jacobian), >= 10:
         check() returned ``status - 10``. ``samples`` is (len(t_eval), len(y0)); rows
         0..n_filled-1 are filled by the dense output, the others are nan. ``n_fev`` counts
@@ -896,5 +930,5 @@ def radau_integrate(fun, check, args, t0, y0, t_end, t_eval, rtol, atol, jac_sca
     if np.any(atol < 0):
         raise ValueError("atol must be >= 0")
     entry = _entry_point(args)
-    return entry(fun, check, args, t0, y0, t_end, t_eval, float(rtol), atol, jac_scale,
-                 float(max_step), float(first_step))
+    return RadauResult(*entry(fun, check, args, t0, y0, t_end, t_eval, float(rtol), atol, jac_scale,
+                              float(max_step), float(first_step)))

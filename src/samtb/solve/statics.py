@@ -22,6 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from samtb.model.equations import Model, _integrands
+from samtb.solve.radau import difference_jacobian
 
 __all__ = ["steady_state", "relative_rest_tangent", "tip_load", "StaticError"]
 
@@ -33,13 +34,9 @@ class StaticError(RuntimeError):
 def _newton(residual, n: int, scale: np.ndarray, tol: float, max_iter: int, what: str) -> np.ndarray:
     q = np.zeros(n)
     r = residual(q)
-    h0 = np.sqrt(np.finfo(float).eps)
     for _ in range(max_iter):
-        jac = np.empty((n, n))
-        for k in range(n):          # n <= ~60: a difference Jacobian is cheap and robust here
-            dq = np.zeros(n)
-            dq[k] = h0 * max(abs(q[k]), scale[k])
-            jac[:, k] = (residual(q + dq) - r) / dq[k]
+        # n <= ~60: samtb's difference Jacobian (the integrator's) is cheap and robust here
+        jac = difference_jacobian(lambda _t, x: residual(x), 0.0, q, r, scale)
         step = np.linalg.solve(jac, -r)
         q = q + step
         r = residual(q)
@@ -129,8 +126,8 @@ def tip_load(model: Model, force, *, linear: bool = True, omega: float = 0.0,
         q = scipy.linalg.solve(model.stiffness, jac.T @ f, assume_a="pos")
         u, v = jac @ q          # first-order tip displacement, consistent with the linear balance
         return q, float(u), float(v)
-        zero = np.zeros(model.n)
-        res = lambda q: model.mass_and_bias(q, zero, omega)[1][1:] - model.tip_jacobian(q).T @ f  # noqa: E731
-        q = _newton(res, model.n, _scales(model), tol, max_iter, "tip-load equilibrium")
+    zero = np.zeros(model.n)
+    res = lambda q: model.mass_and_bias(q, zero, omega)[1][1:] - model.tip_jacobian(q).T @ f  # noqa: E731
+    q = _newton(res, model.n, _scales(model), tol, max_iter, "tip-load equilibrium")
     k = model.kinematics(q, np.zeros(model.n))
     return q, float(k.x[-1] - model.hub.radius - model.beam.length), float(k.y[-1])

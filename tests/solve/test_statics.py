@@ -133,3 +133,43 @@ def test_steady_stretch_graded_wedge_against_bvp_and_paper_basis_defect():
     assert errs["default", 8] < 1e-6
     assert errs["default", 14] < 1e-3 * errs["default", 8]   # spectral: 1.3e-7 -> 1.6e-11 seen
     assert all(errs["paper", n] > 3e-3 for n in (5, 10, 20))
+
+
+def _extensible_elastica(beam, force):
+    """Tip deflection (u, v) of a uniform, extensible Euler-Bernoulli cantilever under a dead
+    transverse tip force, by shooting on theta'(0): EI theta' = F (x_tip - x),
+    (x, y)' = (1 + F sin(theta)/EA)(cos theta, sin theta), theta(0) = 0, theta'(l) = 0."""
+    from scipy.optimize import brentq
+
+    l = beam.length
+    p = beam.properties(np.zeros(1))
+    ei, ea = p.bending_stiffness[0], p.axial_stiffness[0]
+
+    def shoot(k0):
+        def f(s, z):
+            th, k, x, y = z
+            st = 1.0 + force * np.sin(th) / ea
+            return [k, -force * st * np.cos(th) / ei, st * np.cos(th), st * np.sin(th)]
+        return solve_ivp(f, (0.0, l), [0.0, k0, 0.0, 0.0], rtol=1e-12, atol=1e-14).y[:, -1]
+
+    k0 = brentq(lambda k: shoot(k)[1], 0.0, force * l / ei, xtol=1e-15)
+    end = shoot(k0)
+    return end[2] - l, end[3]
+
+
+def test_nonlinear_tip_load_small_is_linear_large_is_the_elastica():
+    """tip_load(linear=False), Newton on the geometrically nonlinear balance with samtb's difference
+    Jacobian: at a load of 1e-4 EI/l^2 it equals the linear solution to 1e-8 (seen 1.1e-9: the
+    correction is second order in the load), and at F = EI/l^2 (tip deflection 0.3 l) it matches the
+    extensible elastica by shooting in both tip coordinates (seen 2e-13 at 10 modes, bound 1e-10)."""
+    beam = Beam(2.0, TaperedSection(1e-2, 8.33e-6), Homogeneous(7800.0, 210e9, 0.3))
+    ei = beam.properties(np.zeros(1)).bending_stiffness[0]
+    model = build_model(beam, Hub(), ModelOptions(theory="euler-bernoulli", modes=10))
+    small = 1e-4 * ei / beam.length**2
+    _, _, v_lin = tip_load(model, (0.0, small))
+    _, _, v_non = tip_load(model, (0.0, small), linear=False)
+    assert abs(v_non - v_lin) <= 1e-8 * abs(v_lin)
+    large = ei / beam.length**2
+    _, u, v = tip_load(model, (0.0, large), linear=False)
+    u_ref, v_ref = _extensible_elastica(beam, large)
+    assert abs(v - v_ref) <= 1e-10 * abs(v_ref) and abs(u - u_ref) <= 1e-10 * abs(u_ref)

@@ -23,7 +23,7 @@ from samtb.common.files import atomic_write
 from samtb.solve.results import CSV_COLUMNS, SimulationResult
 
 CONTRACT = ("t", "theta", "theta_dot", "u_tip", "v_tip", "kinetic_energy", "strain_energy")
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

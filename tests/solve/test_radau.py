@@ -92,10 +92,8 @@ def run(fun, args, y0, t_end, t_eval, rtol, atol, check=None, jac_scale=None, ma
 
 
 def fd_jacobian(fun, jac_scale):
-    """samtb's scipy-path Jacobian (integrate._fd_jacobian) as a callable ``jac`` for scipy."""
-    from samtb.solve.integrate import _fd_jacobian
-
-    return lambda t, y: _fd_jacobian(fun, t, y, fun(t, y), jac_scale)
+    """samtb's difference Jacobian (radau.difference_jacobian, as the scipy engine calls it) as ``jac`` for scipy."""
+    return lambda t, y: R.difference_jacobian(fun, t, y, fun(t, y), jac_scale)
 
 
 def scipy_steps(fun, y0, t_end, rtol, atol, **kw):
@@ -149,8 +147,9 @@ def test_linear_stiff_system_against_matrix_exponential():
     abs_err = []
     for rtol in (1e-4, 1e-6, 1e-8):
         atol = 1e-2 * rtol
-        status, t_reached, filled, y, steps, nfev, njev, nlu = run(linear, args, y0, 10.0, t_eval, rtol, atol)
-        assert status == 0 and t_reached == 10.0 and filled == t_eval.size
+        out = run(linear, args, y0, 10.0, t_eval, rtol, atol)
+        assert out.status == 0 and out.t_reached == 10.0 and out.n_filled == t_eval.size
+        y = out.samples
         assert np.array_equal(y[0], y0)  # t_eval[0] = t0 gets y0 exactly
         normalised = np.abs(y - ref) / (atol + rtol * np.abs(ref))
         assert normalised.max() < 10.0, (rtol, normalised.max())
@@ -198,8 +197,9 @@ def test_van_der_pol_against_reference_and_scipy(vdp_reference):
     rtol = 1e-6
     atol = np.full(2, 1e-6)
     args = (np.zeros((1, 1)), np.array([MU]))
-    status, t_reached, filled, y, steps, nfev, njev, nlu = run(van_der_pol, args, VDP_Y0, VDP_T, VDP_T_EVAL, rtol, atol)
-    assert status == 0 and t_reached == VDP_T and filled == VDP_T_EVAL.size
+    out = run(van_der_pol, args, VDP_Y0, VDP_T, VDP_T_EVAL, rtol, atol)
+    assert out.status == 0 and out.t_reached == VDP_T and out.n_filled == VDP_T_EVAL.size
+    y, steps, nfev, njev, nlu = out.samples, out.n_steps, out.n_fev, out.n_jev, out.n_lu
     ref = vdp_reference
     assert (np.abs(y - ref) / (atol + rtol * np.abs(ref))).max() < 20.0
 
@@ -226,8 +226,9 @@ def test_cost_budget_van_der_pol(rtol):
     """
     atol = np.full(2, rtol)
     args = (np.zeros((1, 1)), np.array([MU]))
-    status, _, _, _, steps, nfev, njev, nlu = run(van_der_pol, args, VDP_Y0, VDP_T, VDP_T_EVAL[:2], rtol, atol)
-    assert status == 0
+    out = run(van_der_pol, args, VDP_Y0, VDP_T, VDP_T_EVAL[:2], rtol, atol)
+    assert out.status == 0
+    steps, nfev, njev = out.n_steps, out.n_fev, out.n_jev
     solver, sp_steps = scipy_steps(vdp_py, VDP_Y0, VDP_T, rtol, atol)
     assert abs(steps - sp_steps) <= 0.1 * sp_steps
     assert abs((nfev - 2 * njev) - solver.nfev) <= 0.1 * solver.nfev
@@ -263,10 +264,10 @@ def test_oscillator_unresolved_high_mode_is_damped_low_mode_kept():
     y0 = np.concatenate([x0, np.zeros(2)])
     t_eval = np.linspace(0.0, 20.0, 401)
     rtol = 1e-6
-    status, _, filled, y, steps, *_ = run(linear, (a, np.zeros(1)), y0, 20.0, t_eval, rtol, 1e-9)
-    assert status == 0 and filled == t_eval.size
-    assert steps < 2000
-    q, amp_low, amp_high = modal_amplitudes(y, v)
+    out = run(linear, (a, np.zeros(1)), y0, 20.0, t_eval, rtol, 1e-9)
+    assert out.status == 0 and out.n_filled == t_eval.size
+    assert out.n_steps < 2000
+    q, amp_low, amp_high = modal_amplitudes(out.samples, v)
     assert np.abs(amp_low - 1.0).max() < 10 * rtol
     assert np.abs(q[:, 0] - np.cos(t_eval)).max() < 10 * rtol
     assert amp_high[-1] < 1e-3 * amp_high[0]
@@ -281,9 +282,9 @@ def test_oscillator_resolved_high_mode_is_kept():
     y0 = np.concatenate([v[:, 0] + 1e-3 * v[:, 1], np.zeros(2)])
     t_eval = np.linspace(0.0, 2.0, 101)
     rtol = 1e-6
-    status, _, _, y, steps, *_ = run(linear, (a, np.zeros(1)), y0, 2.0, t_eval, rtol, 1e-9)
-    assert status == 0 and steps > 1e4
-    _, amp_low, amp_high = modal_amplitudes(y, v)
+    out = run(linear, (a, np.zeros(1)), y0, 2.0, t_eval, rtol, 1e-9)
+    assert out.status == 0 and out.n_steps > 1e4
+    _, amp_low, amp_high = modal_amplitudes(out.samples, v)
     assert np.abs(amp_low - 1.0).max() < 10 * rtol
     assert np.abs(amp_high / 1e-3 - 1.0).max() < 100 * rtol
 
@@ -297,9 +298,9 @@ def test_check_stops_a_blow_up():
     error grows like the solution near the pole; at t <= 0.99 it is 1e-6, bound 1e-5)."""
     args = (np.zeros((1, 1)), np.array([1e6, 1.0]))
     t_eval = np.linspace(0.0, 2.0, 2001)
-    status, t_reached, filled, y, steps, *_ = run(square, args, [1.0], 2.0, t_eval, 1e-6, 1e-6,
-                                                   check=magnitude_limit)
-    assert status == 11
+    out = run(square, args, [1.0], 2.0, t_eval, 1e-6, 1e-6, check=magnitude_limit)
+    assert out.status == 11
+    t_reached, filled, y = out.t_reached, out.n_filled, out.samples
     assert 1.0 - 1e-6 <= t_reached < 1.0
     assert 900 < filled <= 1000 and t_eval[filled - 1] <= t_reached
     assert np.all(np.isfinite(y[:filled])) and np.all(np.isnan(y[filled:]))
@@ -307,20 +308,59 @@ def test_check_stops_a_blow_up():
     rel = np.abs(y[:filled, 0] * (1.0 - t) - 1.0)
     assert rel.max() < 1e-4 and rel[t <= 0.99].max() < 1e-5
     # without check(): the step size underflows just past the pole, where scipy's Radau fails too
-    status, t_reached, *_, steps, _, _, _ = run(square, args, [1.0], 2.0, t_eval, 1e-6, 1e-6)
+    out = run(square, args, [1.0], 2.0, t_eval, 1e-6, 1e-6)
     solver, sp_steps = scipy_steps(lambda t, y: y * y, [1.0], 2.0, 1e-6, 1e-6)
-    assert status == 1 and solver.status == "failed"
-    assert abs(t_reached - solver.t) < 1e-12 and abs(steps - sp_steps) <= 2
+    assert out.status == 1 and solver.status == "failed"
+    assert abs(out.t_reached - solver.t) < 1e-12 and abs(out.n_steps - sp_steps) <= 2
 
 
 def test_nonfinite_jacobian_is_status_3():
     """y' = log y from y = 0: f and the difference Jacobian are -inf/inf; scipy's lu_factor raises
     ValueError there, the kernel stops with status 3 at t0 (only the t0 sample filled)."""
     args = (np.zeros((1, 1)), np.zeros(1))
-    status, t_reached, filled, y, *_ = run(log_rhs, args, [0.0], 1.0, [0.0, 0.5], 1e-6, 1e-6, jac_scale=np.ones(1))
-    assert (status, t_reached, filled) == (3, 0.0, 1)
+    out = run(log_rhs, args, [0.0], 1.0, [0.0, 0.5], 1e-6, 1e-6, jac_scale=np.ones(1))
+    assert (out.status, out.t_reached, out.n_filled) == (3, 0.0, 1)
     with np.errstate(all="ignore"), pytest.raises(ValueError):
         solve_ivp(lambda t, y: np.log(y), (0.0, 1.0), [0.0], method="Radau")
+
+
+# --- the difference Jacobian: one source, compiled and as Python ---------------------------
+
+@njit(cache=True)
+def mixed(t, y, args):
+    """A nonlinear f(t, y) of three states with a parameter in args[1][0]."""
+    out = np.empty(3)
+    out[0] = math.sin(y[0]) * y[1] + t
+    out[1] = y[0] * y[0] * y[2] - math.exp(0.1 * y[1])
+    out[2] = y[2] ** 3 + args[1][0] * y[0]
+    return out
+
+
+def test_difference_jacobian_compiled_equals_python():
+    """radau._fd_jacobian is samtb's one difference Jacobian: compiled inside the kernel and run as
+    Python by radau.difference_jacobian (the scipy engine's ``jac`` and statics' Newton). Both give
+    the same columns (to 1e-14; seen: identical), with the step sqrt(eps) max(|y_k|, s_k) and
+    sqrt(eps) where both are 0 (third column), and match the analytic Jacobian to the
+    difference's truncation (seen 2e-8, bound 1e-6)."""
+    args = (np.zeros((1, 1)), np.array([2.0]))
+    y = np.array([0.3, -1.2, 0.0])
+    scale = np.array([1e-6, 1.0, 0.0])
+    f = mixed(0.5, y, args)
+    compiled = np.empty((3, 3))
+    work = np.empty(3)
+    y_before = y.copy()
+    R._fd_jacobian(mixed, 0.5, y, f, args, scale, compiled, work)
+    python = R.difference_jacobian(lambda t, x: mixed(t, x, args), 0.5, y, f, scale)
+    assert np.array_equal(y, y_before)
+    assert np.max(np.abs(compiled - python)) <= 1e-14 * np.max(np.abs(python))
+    exact = np.array([[math.cos(y[0]) * y[1], math.sin(y[0]), 0.0],
+                      [2.0 * y[0] * y[2], -0.1 * math.exp(0.1 * y[1]), y[0] ** 2],
+                      [2.0, 0.0, 3.0 * y[2] ** 2]])
+    assert np.max(np.abs(python - exact)) < 1e-6
+    h = math.sqrt(R.EPS) * max(abs(y[1]), scale[1])
+    yk = y.copy()
+    yk[1] += h
+    assert np.array_equal(python[:, 1], (mixed(0.5, yk, args) - f) / (yk[1] - y[1]))
 
 
 # --- options and edges: max_step, first_step, repeated output times -------------------------
@@ -335,9 +375,9 @@ def test_max_step_first_step_and_output_times_like_scipy():
     rtol, atol = 1e-6, 1e-8
     grid = np.linspace(0.0, 5.0, 51)
     t_eval = np.concatenate([[0.0], grid, [5.0]])
-    status, t_reached, filled, y, steps, *_ = run(linear, (a, np.zeros(1)), y0, 5.0, t_eval, rtol, atol,
-                                                   max_step=0.05, first_step=1e-4)
-    assert status == 0 and filled == t_eval.size
+    out = run(linear, (a, np.zeros(1)), y0, 5.0, t_eval, rtol, atol, max_step=0.05, first_step=1e-4)
+    assert out.status == 0 and out.n_filled == t_eval.size
+    y, steps = out.samples, out.n_steps
     assert np.array_equal(y[0], y0) and np.array_equal(y[1], y0)
     assert steps >= 100  # 5 s at <= 0.05
     jac = fd_jacobian(lambda t, x: a @ x, np.full(4, atol / rtol))
@@ -400,7 +440,7 @@ def test_new_process_loads_the_cached_kernel():
         "args = (np.zeros((1, 1)), np.array([2.0]))\n"
         "out = R.radau_integrate(decay, None, args, 0.0, np.ones(1), 1.0, np.array([1.0]), 1e-8,"
         " np.full(1, 1e-10), np.full(1, 1e-2), np.inf, 0.0)\n"
-        "assert out[0] == 0 and abs(out[3][0, 0] - np.exp(-2.0)) < 1e-7, out\n"
+        "assert out.status == 0 and abs(out.samples[0, 0] - np.exp(-2.0)) < 1e-7, out\n"
         "print('misses', sum(R._radau_core.stats.cache_misses.values()),"
         " 'hits', sum(R._radau_core.stats.cache_hits.values()))\n"
     )

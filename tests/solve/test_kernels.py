@@ -1,0 +1,161 @@
+"""The compiled kernels (samtb.solve.kernels): the right-hand side equals the numpy model (its source) to
+round-off, the derived outputs equal a numpy reference, the hub laws are the motion module's."""
+
+import numpy as np
+import pytest
+
+from samtb import Beam, FreeHub, Homogeneous, Hub, ModelOptions, PowerLaw, SpinUp, TaperedSection, build_model
+from samtb.solve.integrate import _System
+from samtb.model.motion import ConstantSpeed, TabulatedMotion
+
+kernels = pytest.importorskip("samtb.solve.kernels")
+if not kernels.HAVE_NUMBA:
+    pytest.skip("numba not installed", allow_module_level=True)
+
+BEAM = Beam(4.0, TaperedSection(3.255e-3, 2.768e-5, 0.4, 0.2), PowerLaw(Homogeneous(2027.0, 70e9), Homogeneous(5700.0, 200e9), 1.0))
+
+
+@pytest.mark.parametrize("theory,basis,rot", [
+    ("timoshenko", "default", False), ("timoshenko", "paper", True), ("euler-bernoulli", "default", False),
+    ("hybrid", "default", False), ("linear", "default", False),
+])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), ConstantSpeed(3.0, 0.2), FreeHub.constant(2.0, initial_speed=1.0),
+                                    FreeHub.pulse(5.0, 2.0, initial_speed=0.5)], ids=["spinup", "constant", "free", "pulse"])
+def test_compiled_rhs_equals_numpy(theory, basis, rot, motion):
+    """Same equations; M and h agree to 1e-13 (summation order only). The accelerations come from
+    different factorizations of the same SPD system (Cholesky in the kernel, LU in numpy), so they
+    agree to cond(M)·eps: cond(M) reaches 6e3 with rotary inertia here, hence 1e-10 of the largest entry."""
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis, rotary_inertia=rot))
+    system = _System(model, motion)
+    rng = np.random.default_rng(2)
+    size = 2 * model.n + (2 if system.free else 0)
+    y = 0.05 * rng.standard_normal(size)
+    args = kernels.pack(model, motion)
+    for t in (0.3, 7.0, 20.0):
+        ref = system(t, y)
+        got = kernels.rhs(t, y, args)
+        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
+    mass, h = model.mass_and_bias(y[: model.n], y[model.n : 2 * model.n], 1.3)
+    mk, hk = kernels.mass_and_bias(args, y[: model.n].copy(), y[model.n : 2 * model.n].copy(), 1.3)
+    assert np.allclose(mk, mass, rtol=1e-13, atol=1e-13 * np.abs(mass).max())
+    assert np.allclose(hk, h, rtol=1e-13, atol=1e-13 * np.abs(h).max())
+
+
+def test_check_flags_divergence_and_unsupported_motions():
+    model = build_model(BEAM, Hub(), ModelOptions(modes=3))
+    args = kernels.pack(model, SpinUp(1.0, 1.0), max_slope=0.5)
+    y = np.zeros(2 * model.n)
+    assert kernels.check(0.0, y, args) == 0
+    y[1] = 2.0
+    assert kernels.check(0.0, y, args) == 1
+    table = TabulatedMotion((0.0, 1.0, 2.0, 3.0), (0.0, 0.1, 0.4, 0.9))
+    assert not kernels.supported(table)
+    with pytest.raises(ValueError):
+        kernels.pack(model, table)
+
+
+def numpy_outputs(model, motion, t, states):
+    """An independent reference for the derived histories: the batched numpy model
+    (Model.kinematics and Model.mass_and_bias over all times at once), written from the equations
+    in the docstring of samtb.solve.kernels.outputs. This was the scipy engine's own implementation
+    before both engines shared the kernel's."""
+    free = isinstance(motion, FreeHub)
+    n = model.n
+    if free:
+        th, q, thd, qd = states[:, 0], states[:, 1 : n + 1], states[:, n + 1], states[:, n + 2 :]
+        tau = np.array([motion.torque(ti) for ti in t])
+    else:
+        q, qd = states[:, :n], states[:, n:]
+        hub = np.array([motion(ti) for ti in t]).reshape(t.size, 3)
+        th, thd, thdd = hub[:, 0], hub[:, 1], hub[:, 2]
+    kin = model.kinematics(q, qd)
+    mass, h = model.mass_and_bias(q, qd, thd, kin)
+    if free:
+        rhs = -h
+        rhs[:, 0] += tau
+        acc = np.linalg.solve(mass, rhs[..., None])[..., 0]
+        thdd, qdd = acc[:, 0], acc[:, 1:]
+    else:
+        rhs = -h[:, 1:] - mass[:, 1:, 0] * thdd[:, None]
+        qdd = np.linalg.solve(mass[:, 1:, 1:], rhs[..., None])[..., 0]
+        tau = mass[:, 0, 0] * thdd + np.sum(mass[:, 0, 1:] * qdd, axis=1) + h[:, 0]
+    m = model.node_mass.size
+    nt = model.n_translational
+    r0, length = model.hub.radius, model.beam.length
+    x, y = kin.x[:, :m], kin.y[:, :m]
+    w, wd = thd[:, None], thdd[:, None]
+    ax = (kin.jx @ qdd[:, :nt, None])[..., 0] + kin.xc - 2 * w * kin.yd - wd * y - w * w * x
+    ay = (kin.jy @ qdd[:, :nt, None])[..., 0] + kin.yc + 2 * w * kin.xd + wd * x - w * w * y
+    mw = model.node_mass
+    moment = ((x - r0) * ay - y * ax) @ mw
+    if model.rot_hub:
+        wri = model.beam.properties(model.quadrature.xi).rotary_inertia * model.quadrature.weights * length
+        moment += (thdd[:, None] + qdd @ model.psi_map.T) @ wri
+    ei0 = model.beam.properties(np.zeros(1)).bending_stiffness[0]
+    v = np.concatenate([thd[:, None], qd], axis=1)
+    mv = (mass @ v[..., None])[..., 0]
+    return {
+        "theta": th, "theta_dot": thd, "theta_ddot": thdd,
+        "u_tip": kin.x[:, -1] - r0 - length, "v_tip": kin.y[:, -1], "torque": tau,
+        "root_axial_force": -(ax @ mw), "root_shear_force": -(ay @ mw), "root_bending_moment": -moment,
+        "root_bending_moment_elastic": ei0 * (q @ model.psi_slope_root),
+        "kinetic_energy": 0.5 * np.sum(v * mv, axis=1),
+        "strain_energy": 0.5 * np.sum(q * (q @ model.stiffness), axis=1),
+        "angular_momentum": mv[:, 0], "q": q.copy(), "q_dot": qd.copy(),
+    }
+
+
+TABLE = TabulatedMotion((0.0, 5.0, 10.0, 15.0, 20.0), (0.0, 0.5, 2.0, 4.0, 6.0))
+
+
+@pytest.mark.parametrize("rot", [False, True])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.pulse(5.0, 2.0, initial_speed=0.5), TABLE,
+                                    FreeHub.table((0.0, 10.0, 20.0), (1.0, -2.0, 0.5), initial_speed=0.5)],
+                         ids=["spinup", "free", "table", "torque-table"])
+def test_outputs_equal_numpy_reference(motion, rot):
+    """The one implementation of the derived histories (torque, root loads, energies...), which both
+    engines call (integrate._outputs over kernels.outputs), equals the batched numpy reference, for
+    motions the kernel knows (hub sampled compiled) and for those only Python evaluates (the
+    scipy engine's tables)."""
+    from samtb.solve.integrate import _outputs
+
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=4, rotary_inertia=rot))
+    rng = np.random.default_rng(4)
+    size = 2 * model.n + (2 if isinstance(motion, FreeHub) else 0)
+    t = np.linspace(0.0, 20.0, 7)
+    states = 0.03 * rng.standard_normal((t.size, size))
+    a, b = _outputs(model, motion, t, states), numpy_outputs(model, motion, t, states)
+    assert set(a) == set(b)
+    for key in a:
+        scale = max(np.abs(b[key]).max(), 1e-300)
+        assert np.max(np.abs(a[key] - b[key])) <= 1e-11 * scale, key
+
+
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), SpinUp(-2.5, 0.7), ConstantSpeed(3.0, 0.2),
+                                    FreeHub.constant(2.0), FreeHub.pulse(5.0, 2.0)],
+                         ids=["spinup", "spinup-short", "constant", "torque", "pulse"])
+def test_compiled_hub_laws_equal_the_motion_objects(motion):
+    """The kernel's hub laws are the functions of samtb.model.motion (spin_up_law, ...), compiled:
+    the source is the motion module, and the compiled values equal the motion objects' bit for bit
+    (a stale numba cache after an edit of motion.py would show here)."""
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=2))
+    args = kernels.pack(model, motion)
+    t = np.concatenate([np.linspace(0.0, 20.0, 2001), [0.7, 2.0, 15.0]])
+    got = kernels.hub_history(args, t)
+    if isinstance(motion, FreeHub):
+        ref = np.array([[motion.torque(ti)] for ti in t])
+    else:
+        ref = np.array([motion(ti) for ti in t])
+    assert np.array_equal(got, ref)
+
+
+def test_kernel_record_has_one_numba_type():
+    """Every model and motion packs to the same numba type (scalars coerced): one compilation."""
+    from numba import typeof
+
+    a = kernels.pack(build_model(BEAM, Hub(0, 0), ModelOptions(modes=3)), SpinUp(4, 15))
+    b = kernels.pack(build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=5, rotary_inertia=True)),
+                     FreeHub.pulse(5.0, 2.0), max_slope=1)
+    c = kernels.pack(build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=2)), TABLE, strict=False)
+    assert typeof(a) == typeof(b) == typeof(c)
+    assert c.law.kind == kernels.NO_LAW and b.free and not a.free
