@@ -6,7 +6,10 @@ implicit Runge–Kutta method (Radau IIA of order 5, Hairer & Wanner 1996).
 Two engines run the same method: ``compiled`` (:mod:`samtb.solve.radau`, a numba
 port of :class:`scipy.integrate.Radau`, over the compiled right-hand side of
 :mod:`samtb.solve.kernels`) and ``scipy`` (scipy's stepper driven from Python over
-the numpy model, for any motion). The axial modes are
+the numpy model, for any motion). Both take the same difference Jacobian
+(:func:`samtb.solve.radau.difference_jacobian`, compiled inside the kernel) and
+derive the output histories (torque, root loads, energies) by the same compiled
+function, :func:`samtb.solve.kernels.outputs`. The axial modes are
 2–4 orders of magnitude faster than the bending modes; an L-stable method
 lets the step follow the bending dynamics while those modes sit at their
 quasi-static (centrifugal) values.
@@ -48,6 +51,7 @@ from samtb.solve.statics import steady_state  # noqa: F401  (re-exported: the in
 __all__ = ["simulate_model", "SimulationError", "Tolerances", "steady_state", "response_scales"]
 
 _SOLVERS = {"Radau": Radau, "BDF": BDF}
+#: The integration engines, the one list from which the case-file schema and the CLI build their choices.
 ENGINES = ("auto", "compiled", "scipy")
 
 
@@ -259,7 +263,7 @@ def simulate_model(
         exceeds this [rad]: the beam has folded over, the model diverged.
     progress : callable(t) or None
         Called after each accepted step (once at the end with the compiled engine).
-    engine : {"auto", "compiled", "scipy"}
+    engine : one of :data:`ENGINES`, {"auto", "compiled", "scipy"}
         "compiled" runs the whole integration in numba (:mod:`samtb.solve.radau`, the same
         Radau IIA as scipy's); "scipy" steps :class:`scipy.integrate.Radau` from
         Python; "auto" takes the compiled engine when numba is installed and the
