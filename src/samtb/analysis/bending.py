@@ -24,7 +24,7 @@ the transverse displacement and the centrifugal terms of a steady spin are added
     (paper eqs. 29–30; the garbled shear term of eqs. 30/33 is replaced by the
     exact condensation below). The last term, the in-plane softening, is what
     makes this the *chordwise* problem: for a shear-free beam
-    :math:`\omega_c^2 = \omega_f^2 - \Omega^2` exactly (MODEL.md §7).
+    :math:`\omega_c^2 = \omega_f^2 - \Omega^2` exactly (docs/model.md §7).
 
 ``flapwise`` -- bending out of the plane of rotation
     The same without the softening term. With rotary inertia the section
@@ -41,12 +41,12 @@ Timoshenko shear (both planes)
     basis discretises :math:`\psi_r` (zero at the root) and :math:`\alpha` (free at the
     root, so the clamp :math:`\psi_r(0) = 0` is exact while :math:`\gamma(0)` is free); the
     paper basis discretises :math:`\alpha` and :math:`\gamma` with eq. 8 sines (which force
-    :math:`\gamma(0) = 0` and converge slowly, MODEL.md §8). Without rotary inertia the
+    :math:`\gamma(0) = 0` and converge slowly, docs/model.md §8). Without rotary inertia the
     inertia-free coordinates are condensed exactly by the model,
-    :math:`K_A = K_{AA} - K_{AC}K_{CC}^{-1}K_{CA}` (MODEL.md §3); with rotary inertia they
+    :math:`K_A = K_{AA} - K_{AC}K_{CC}^{-1}K_{CA}` (docs/model.md §3); with rotary inertia they
     are dynamic and the eigenproblem is solved in (A, C). In dimensionless form the shear
     parameter is :math:`E_0I_0/(\kappa G_0A_0l^2) = (E/\kappa G)/S^2`,
-    :math:`S = l/\sqrt{I_0/A_0}` (MODEL.md §6: the printed eq. 33 lacks it).
+    :math:`S = l/\sqrt{I_0/A_0}` (docs/model.md §6: the printed eq. 33 lacks it).
 """
 
 from __future__ import annotations

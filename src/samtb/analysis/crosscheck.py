@@ -30,7 +30,7 @@ Finite-element model
   consistent mass matrix (3-point Gauss) with translational inertia
   :math:`\rho A` and, optionally, the section's rotary inertia :math:`\rho I`.
   These strains differ from SAMTB's (:math:`\varepsilon = |\mathbf r'| - 1`,
-  :math:`\gamma` the angle between tangent and section normal, MODEL.md §1)
+  :math:`\gamma` the angle between tangent and section normal, docs/model.md §1)
   only at second order in :math:`\gamma`: the two theories agree for small
   shear angles, which is every case here.
 * Graded and tapered beams: each element gets the *average* over the element
@@ -87,7 +87,7 @@ angle, or the free hub's angle); the tip node's inertial position
 :math:`(X, Y)` is turned back into the floating frame,
 :math:`x = X\cos\theta + Y\sin\theta`, :math:`y = -X\sin\theta + Y\cos\theta`,
 and :math:`u_\mathrm{tip} = x - r_0 - l`, :math:`v_\mathrm{tip} = y`
-(MODEL.md §1; v > 0 in the direction of rotation). Histories are recorded at
+(docs/model.md §1; v > 0 in the direction of rotation). Histories are recorded at
 every step and interpolated onto the output times by a cubic spline.
 
 Exudyn is an optional dependency (``pip install samtb[crosscheck]``); it is

@@ -10,7 +10,7 @@ frequencies and the beam's. Every vibration model is then built from that one
 model over hub speeds (warm-starting the coupled steady state), and :func:`case_frequencies`
 returns the lowest frequencies as a :class:`FrequencyTable`.
 
-Dimensionless variables (paper eq. 26; MODEL.md §6): :math:`\sigma = R/l`,
+Dimensionless variables (paper eq. 26; docs/model.md §6): :math:`\sigma = R/l`,
 :math:`\lambda^2 = \rho_0A_0l^4\Omega^2/(E_0I_0)`, frequencies
 :math:`\omega\sqrt{\rho_0A_0l^4/(E_0I_0)}`. A dimensionless case is solved as the
 beam with :math:`\rho_0 = E_0 = l = A_0 = 1` and :math:`I_0 = 1/S^2` (or

@@ -51,7 +51,7 @@ class Beam:
     """A straight cantilever of ``length`` [m] with a section law, a material law and a shear factor kappa.
 
     The shear stiffness is the usual :math:`\\kappa G A` (kappa = 5/6 for a
-    rectangle); the paper writes ``G A / k`` (MODEL.md §2).
+    rectangle); the paper writes ``G A / k`` (docs/model.md §2).
     """
 
     length: float

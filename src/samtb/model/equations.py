@@ -1,6 +1,6 @@
 r"""The discretised SAMTB model: mass matrix and generalised forces from the energies.
 
-Kinematics (paper eqs. 1–2, MODEL.md §1). In the floating frame O1-xy that
+Kinematics (paper eqs. 1–2, docs/model.md §1). In the floating frame O1-xy that
 turns with the hub angle :math:`\theta`, the beam axis point at arc length
 :math:`s` is
 
@@ -12,7 +12,7 @@ turns with the hub angle :math:`\theta`, the beam axis point at arc length
 and its inertial velocity, in floating components, is
 :math:`v = (\dot x - \dot\theta y,\ \dot y + \dot\theta x)`.
 
-Energies (paper eqs. 3, 6; MODEL.md §2):
+Energies (paper eqs. 3, 6; docs/model.md §2):
 
 .. math::
 
@@ -56,7 +56,7 @@ where :math:`b` is the part of the acceleration not proportional to
 with the convective terms :math:`\ddot x_c = \int_0^s(-2\dot\varepsilon\sin\alpha\,\dot\alpha
 - (1+\varepsilon)\cos\alpha\,\dot\alpha^2)d\tau`, :math:`\ddot y_c = \int_0^s(2\dot\varepsilon\cos\alpha\,\dot\alpha
 - (1+\varepsilon)\sin\alpha\,\dot\alpha^2)d\tau`. This replaces the printed
-eqs. 11–22, whose typos are listed in MODEL.md §3; tests check it against
+eqs. 11–22, whose typos are listed in docs/model.md §3; tests check it against
 finite differences of ``T`` and ``U``.
 
 All integrals use :class:`samtb.model.quadrature.AxialQuadrature`: one matrix

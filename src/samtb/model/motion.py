@@ -79,7 +79,7 @@ class ConstantSpeed:
     ``steady_start``: unless initial coordinates are given, start from the steady
     stretched state at ``omega`` (the beam has been turning for ever). Starting
     the undeformed beam at full speed is a velocity jump that rings the stiff
-    axial modes undamped (MODEL.md §8): set ``steady_start=False`` to study that.
+    axial modes undamped (docs/model.md §8): set ``steady_start=False`` to study that.
     """
 
     omega: float

@@ -12,7 +12,7 @@ Linear taper (paper Fig. 4) with *named* ratios, tip dimension over root dimensi
     d = 1 - \xi + \xi R_d, \quad w = 1 - \xi + \xi R_w .
 
 The paper calls its ratios ``Rh`` (height) and ``Rb`` (width) without saying
-which lies in the plane of bending, and its studies disagree (MODEL.md §4, §6):
+which lies in the plane of bending, and its studies disagree (docs/model.md §4, §6):
 its eq. 33 cubes ``Rb``. ``I`` is the second moment about the axis normal to
 the plane of motion.
 """

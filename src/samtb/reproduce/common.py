@@ -62,7 +62,7 @@ def wedge_beam(area: float, second_moment: float, *, rh: float = 0.4, rb: float 
     """The FGM wedge of Figs. 4–9: l = 4 m, root section (A0, I0), taper ratios Rh (height), Rb (width).
 
     ``in_plane`` names the paper's ratio whose dimension lies in the plane of bending (cubed in I):
-    "Rh" gives ``depth_ratio = Rh, width_ratio = Rb``; "Rb" the reverse (MODEL.md §4).
+    "Rh" gives ``depth_ratio = Rh, width_ratio = Rb``; "Rb" the reverse (docs/model.md §4).
     ``case`` 1: aluminium root, ceramic tip; case 2: ceramic root, aluminium tip (eq. 24 as printed);
     power-law index N = ``index``.
     """
@@ -119,7 +119,7 @@ class RunSpec:
 
 @dataclass(frozen=True, eq=False)
 class Curve:
-    """A computed tip history: ``t`` [s], ``v_tip``, ``u_tip`` [m] (floating frame, MODEL.md §1).
+    """A computed tip history: ``t`` [s], ``v_tip``, ``u_tip`` [m] (floating frame, docs/model.md §1).
 
     ``status`` is "ok" or "diverged" (then the history stops at ``t[-1]`` and
     ``message`` says why); ``source`` is "samtb" or "exudyn".

@@ -13,7 +13,7 @@ and so the model is correct.
   chosen by a convergence scan (5, 8, 12, 16, 20, 24 modes until the history
   changes by less than :data:`~samtb.reproduce.common.CONVERGED` of its peak;
   the root boundary layer of width :math:`\sqrt{EI/N}` at ω0 = 50 rad/s needs
-  about 16–20 — MODEL.md §8);
+  about 16–20 — docs/model.md §8);
 * the paper's own setting, 3 modes of its sine basis (eq. 8);
 * the Euler–Bernoulli slope-angle model (γ ≡ 0; shear effect);
 * ref. [9]'s first-order approximate coupling model in hybrid coordinates, in

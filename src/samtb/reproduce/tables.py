@@ -6,8 +6,8 @@ value (``samtb``) and ``rel_diff = samtb/paper - 1``, plus a short markdown
 note whose numbers are computed, not typed in. All three tables are
 dimensionless: :math:`\rho_0 = E_0 = l = A_0 = 1` (:mod:`samtb.analysis.vibration`).
 
-Printed values are transcribed from the seed paper (Tables 1–3 of
-``seed/000_8ea045628f8fd608.txt``).
+Printed values are transcribed from Tables 1–3 of the paper, *Dynamic modeling and simulation of
+rotating FGM tapered beams with shear effect* (docs/model.md §6).
 
 The words of the report (claims, evidence, notes, captions) are templates in ``claims/table1.toml``
 … ``claims/table3.toml`` (:mod:`samtb.reproduce.texts`), filled with the numbers computed here.
@@ -34,7 +34,7 @@ __all__ = ["TableReproduction", "table1", "table2", "table3", "TABLES", "write_t
 TABLE1 = (  # (a_i, b_i, exact omega^2, SAMTB, Ref.[21], Ref.[19])
     ((1.0,), (26.0, 16.0, 6.0, -4.0, 1.0), 360.0, 18.97367, 18.97366, 18.97367),
     ((1.0, 1.0), (324 / 5, 214 / 5, 104 / 5, -6 / 5, -11 / 5, 1.0), 504.0, 22.44673, 22.44639, 22.44994),
-    # printed "b5 = -2, b5 = 1": the second is b6 (MODEL.md §6)
+    # printed "b5 = -2, b5 = 1": the second is b6 (docs/model.md §6)
     ((1.0, 1.0, 1.0), (587 / 5, 406 / 5, 45.0, 44 / 5, 3 / 5, -2.0, 1.0), 672.0, 25.92167, 25.92105, 25.92296),
 )
 TABLE2_LAMBDA = (0.0, 1.0, 2.0, 4.0, 8.0)

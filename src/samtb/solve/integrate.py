@@ -24,7 +24,7 @@ absolute tolerance is a vector scaled to the expected response of each field
 Jacobian is a forward difference with a step per component,
 :math:`h_k = \sqrt{\epsilon}\max(|y_k|, a_k/r)`, where :math:`a_k/r` is the
 magnitude at which the error test turns from absolute to relative: a single
-relative step would be noise on the strain coordinates (MODEL.md §8).
+relative step would be noise on the strain coordinates (docs/model.md §8).
 
 A run that fails (step size underflow, non-finite state, divergence of the
 beam) raises :class:`SimulationError` that says when and why and carries

@@ -5,7 +5,7 @@ from it at the output times:
 
 * hub: ``t`` [s], ``theta`` [rad], ``theta_dot`` [rad/s], ``theta_ddot`` [rad/s^2],
   ``torque`` [N m] (the driving torque of a prescribed hub, the applied torque of a free one);
-* tip deformation in the floating frame (MODEL.md §1): ``u_tip = x(l) - r0 - l``,
+* tip deformation in the floating frame (docs/model.md §1): ``u_tip = x(l) - r0 - l``,
   ``v_tip = y(l)`` [m]; v > 0 in the direction of rotation;
 * root loads from the equilibrium of the whole beam (force summation, which
   converges as fast as the kinematics, unlike modal stress recovery):
