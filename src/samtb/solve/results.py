@@ -32,7 +32,7 @@ import numpy as np
 from samtb.common.files import atomic_write, write_csv
 from samtb.model.equations import Model
 
-__all__ = ["SimulationResult", "SolverStats", "atomic_write", "file_mode", "CSV_COLUMNS"]
+__all__ = ["UNITS", "SimulationResult", "SolverStats", "CSV_COLUMNS"]
 
 CSV_COLUMNS = (
     "t", "theta", "theta_dot", "theta_ddot", "u_tip", "v_tip", "torque",
@@ -40,7 +40,8 @@ CSV_COLUMNS = (
     "kinetic_energy", "strain_energy", "angular_momentum",
 )
 
-_UNITS = {
+#: the SI unit of every history (the NetCDF ``units`` attributes)
+UNITS = {
     "t": "s", "theta": "rad", "theta_dot": "rad/s", "theta_ddot": "rad/s^2", "u_tip": "m", "v_tip": "m",
     "torque": "N m", "root_axial_force": "N", "root_shear_force": "N", "root_bending_moment": "N m",
     "root_bending_moment_elastic": "N m", "kinetic_energy": "J", "strain_energy": "J",
@@ -138,7 +139,7 @@ class SimulationResult:
         import xarray as xr
 
         data = {
-            name: ("t", values, {"units": _UNITS[name]}) for name, values in self.columns().items() if name != "t"
+            name: ("t", values, {"units": UNITS[name]}) for name, values in self.columns().items() if name != "t"
         }
         data["q"] = (("t", "coordinate"), self.q)
         data["q_dot"] = (("t", "coordinate"), self.q_dot)

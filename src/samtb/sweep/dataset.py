@@ -23,7 +23,7 @@ import numpy as np
 from samtb import __version__
 from samtb.common.errors import CaseError
 from samtb.common.files import atomic_write, write_csv
-from samtb.solve.results import _UNITS
+from samtb.solve.results import UNITS
 from samtb.sweep.plan import Plan, canonical_json, one_line
 from samtb.sweep.store import STATUS_FAILED, STATUS_OK, CaseStore
 from samtb.sweep.study import HISTORIES
@@ -97,7 +97,7 @@ def assemble(plan: Plan, store: CaseStore):
             for i, r in enumerate(sims):
                 if r is not None and r.ok and "t" in r.arrays:
                     block[i, _place(t, r.arrays["t"], tol)] = r.arrays[name]
-            data_vars[name] = (dims + ("t",), grid(block), {"units": _UNITS[name]})
+            data_vars[name] = (dims + ("t",), grid(block), {"units": UNITS[name]})
         wall = [r.info.get("wall_time", np.nan) if r is not None else np.nan for r in sims]
         steps = [r.info.get("solver_steps", -1) if r is not None and r.ok else -1 for r in sims]
         failed_at = [r.info.get("failed_at", np.nan) if r is not None else np.nan for r in sims]

@@ -2,7 +2,7 @@
 
 Role in the sweep: :mod:`samtb.sweep.study` reads a study file into a :class:`~samtb.sweep.study.Study`;
 this module expands it (:func:`plan_study`, called by :meth:`Study.plan`) into a :class:`Plan` of
-:class:`StudyCase` points and :class:`Run` units of work; :mod:`samtb.sweep.execute` computes the runs
+:class:`StudyCase` points and :class:`Run` units of work; :mod:`samtb.sweep.executor` computes the runs
 and :mod:`samtb.sweep.dataset` assembles them.
 
 A run is named by :func:`config_hash`, the SHA-256 of the canonical JSON (:func:`canonical_json`) of
@@ -82,7 +82,7 @@ class Run:
     invalid: str | None = None   # the one-line validation error, if the case is invalid
 
     def payload(self) -> dict:
-        """The plain data :func:`samtb.sweep.execute.run_task` takes (it travels to the workers)."""
+        """The plain data :func:`samtb.sweep.executor.run_task` takes (it travels to the workers)."""
         return {"hash": self.hash, "analysis": self.analysis, "options": self.options, "case": self.case,
                 "name": self.name, "samtb_version": __version__}
 

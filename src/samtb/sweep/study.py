@@ -13,7 +13,7 @@ The stages of a sweep, one module each:
    one-line :class:`~samtb.common.errors.CaseError` naming the study key, e.g. ``axes."motion.omega"``);
 2. :meth:`Study.plan` (:mod:`samtb.sweep.plan`) expands the axes into cases, validates each one and
    names every run by the hash of its configuration;
-3. :func:`samtb.sweep.execute.execute` runs the runs missing from the store (:mod:`samtb.sweep.store`);
+3. :func:`samtb.sweep.executor.execute` runs the runs missing from the store (:mod:`samtb.sweep.store`);
 4. :func:`samtb.sweep.dataset.assemble` builds one :class:`xarray.Dataset` of the study, and
    :func:`samtb.sweep.plot.plot_study` draws a metric of it.
 

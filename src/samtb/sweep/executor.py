@@ -211,12 +211,16 @@ def execute(plan: Plan, store: CaseStore, *, workers: int = 1, scheduler: str | 
         outcome.executor = f"Dask cluster at {client.scheduler.address}"
         _run_dask(client, to_compute, finish, outcome, progress)
     elif scheduler is not None:
+        if not dask_available():
+            raise CaseError("scheduler", scheduler, DASK_MISSING)
         with connect(scheduler) as cl:
             _check_workers(cl)
             outcome.executor = f"Dask cluster at {scheduler}"
             _run_dask(cl, to_compute, finish, outcome, progress)
-    elif min(workers, len(to_compute)) <= 1:
-        outcome.executor = "in-process (serial)"
+    elif min(workers, len(to_compute)) <= 1 or not dask_available():
+        # without Dask (a plain install) the study still runs, serially, and says how to run it in parallel
+        outcome.executor = "in-process (serial)" if min(workers, len(to_compute)) <= 1 else \
+            f"in-process (serial: {DASK_MISSING})"
         for run in to_compute:
             finish(run, run_task(run.payload()))
     else:
@@ -228,6 +232,16 @@ def execute(plan: Plan, store: CaseStore, *, workers: int = 1, scheduler: str | 
             _run_dask(cl, to_compute, finish, outcome, progress)
     outcome.wall_time = time.perf_counter() - outcome.started
     return outcome
+
+
+DASK_MISSING = "parallel runs need Dask: pip install 'samtb[sweep]'"
+
+
+def dask_available() -> bool:
+    """Whether :mod:`dask.distributed` can be imported (it is the optional ``sweep`` extra)."""
+    import importlib.util
+
+    return importlib.util.find_spec("distributed") is not None and importlib.util.find_spec("dask") is not None
 
 
 def local_cluster(n_workers: int, **kwargs):

@@ -220,7 +220,7 @@ def test_deep_graded_wedge_shear_and_rotary_inertia():
 def _short_case(tmp_path, duration=3.0):
     from pathlib import Path
 
-    text = (Path(__file__).resolve().parents[1] / "examples" / "kane.toml").read_text()
+    text = (Path(__file__).resolve().parents[2] / "examples" / "kane.toml").read_text()
     text = text.replace("duration = 30.0", f"duration = {duration}")
     assert f"duration = {duration}" in text
     path = tmp_path / "short.toml"

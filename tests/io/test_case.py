@@ -19,7 +19,7 @@ from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
 from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
 from samtb.model.sections import TaperedSection
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 
 MINIMAL = {

@@ -1,4 +1,4 @@
-"""Execution of a study (samtb.sweep.execute): ``samtb sweep`` in-process, on local workers, on a cluster.
+"""Execution of a study (samtb.sweep.executor): ``samtb sweep`` in-process, on local workers, on a cluster.
 
 Contract (issue 5): the same numbers through 1 worker (in-process), 2 local
 workers (``--workers 2``) and a running Dask LocalCluster of 2 processes
@@ -74,6 +74,24 @@ def test_two_local_workers_give_the_same_numbers(reference, tmp_path):
     assert res.exit_code == 0, res.stderr
     assert "LocalCluster, 2 worker processes" in res.output and "9 computed" in res.output
     assert_same_numbers(open_study(out), ds)
+
+
+def test_without_dask_a_study_runs_serially_and_says_how_to_parallelise(reference, tmp_path, monkeypatch):
+    """A plain ``pip install samtb`` has no Dask: ``--workers 2`` runs in-process and names the extra;
+    ``--scheduler`` is refused in one line (exit 2)."""
+    import importlib
+
+    ex = importlib.import_module("samtb.sweep.executor")
+
+    monkeypatch.setattr(ex, "dask_available", lambda: False)
+    ds, _, _ = reference
+    out = tmp_path / "serial.nc"
+    res = invoke("sweep", EXAMPLE, "-o", out, "--workers", "2")
+    assert res.exit_code == 0, res.stderr
+    assert "in-process (serial: parallel runs need Dask: pip install 'samtb[sweep]')" in res.output
+    assert_same_numbers(open_study(out), ds)
+    res = invoke("sweep", EXAMPLE, "-o", tmp_path / "s.nc", "--scheduler", "tcp://127.0.0.1:1")
+    assert res.exit_code == 2 and res.stderr.count("\n") == 1 and "samtb[sweep]" in res.stderr
 
 
 def test_running_cluster_of_two_processes_gives_the_same_numbers(reference, cluster, tmp_path):
