@@ -100,3 +100,24 @@ class Progress:
     def close(self):
         if self.enabled and self.last >= 0:
             click.echo("", err=True)
+
+
+def check_output_directory(path: Path, option: str = "-o/--output") -> Path:
+    """Create the output directory ``path`` if needed (its parent must exist); fail (exit 2) before any
+    work when it is a file, cannot be created or is not writable."""
+    from samtb.common.errors import CaseError
+
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise CaseError(option, str(path), "exists and is not a directory")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not path.exists():
+        if not parent.is_dir():
+            raise CaseError(option, str(path), f"directory {str(parent)!r} does not exist")
+        try:
+            path.mkdir()
+        except OSError as exc:
+            raise CaseError(option, str(path), f"cannot be created ({exc.strerror})") from None
+    if not os.access(path, os.W_OK):
+        raise CaseError(option, str(path), "is not writable")
+    return path

@@ -19,7 +19,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from samtb.cli.common import check_output_path, fail, guarded
+from samtb.cli.common import check_output_directory, check_output_path, fail, guarded
 
 __all__ = ["register", "CSV_COLUMNS"]
 
@@ -53,17 +53,6 @@ def _write_csv(path: Path, table: np.ndarray) -> Path:
     return write_csv(path, CSV_COLUMNS, table)
 
 
-def _output_dir(directory: Path) -> Path:
-    from samtb.io.case import CaseError
-
-    directory = Path(directory)
-    if directory.exists() and not directory.is_dir():
-        raise CaseError("-o/--output", str(directory), "exists and is not a directory")
-    parent = directory.parent if str(directory.parent) else Path(".")
-    if not parent.is_dir():
-        raise CaseError("-o/--output", str(directory), f"directory {str(parent)!r} does not exist")
-    directory.mkdir(exist_ok=True)
-    return directory
 
 
 def register(main):
@@ -104,7 +93,7 @@ def register(main):
         if case.motion is None or case.simulation is None:
             raise CaseError("motion" if case.motion is None else "simulation", None,
                             "a cross-check needs [motion] and [simulation] tables")
-        out_dir = _output_dir(directory or Path(f"{case.name}-crosscheck"))
+        out_dir = check_output_directory(directory or Path(f"{case.name}-crosscheck"))
         csv_path = check_output_path(out_dir / "crosscheck.csv")
         png_path = check_output_path(out_dir / "crosscheck.png")
         sim = case.simulation

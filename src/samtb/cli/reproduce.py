@@ -21,13 +21,12 @@ reported here under the name of the command-line argument or option.
 
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 
 import click
 
-from samtb.cli.common import guarded
+from samtb.cli.common import check_output_directory, guarded
 from samtb.common.errors import CaseError
 from samtb.reproduce import CHOICES, FIGURES, TABLES, expand
 
@@ -37,21 +36,6 @@ TARGETS = CHOICES
 _FLAGS = {"target": "TARGET"}
 
 
-def _output_dir(path: Path) -> Path:
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise CaseError("-o/--output", str(path), "is not a directory")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not path.exists():
-        if not parent.is_dir():
-            raise CaseError("-o/--output", str(path), f"directory {str(parent)!r} does not exist")
-        try:
-            path.mkdir()
-        except OSError as exc:
-            raise CaseError("-o/--output", str(path), f"cannot be created ({exc.strerror})") from None
-    if not os.access(path, os.W_OK):
-        raise CaseError("-o/--output", str(path), "is not writable")
-    return path
 
 
 def register(main: click.Group) -> None:
@@ -75,7 +59,7 @@ def register(main: click.Group) -> None:
         from samtb.reproduce.report import assemble_report, write_study, write_table_claims
         from samtb.reproduce.tables import write_table
 
-        directory = _output_dir(output)
+        directory = check_output_directory(output)
         try:
             tables, figures = expand(target)
         except CaseError as exc:

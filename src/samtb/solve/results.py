@@ -22,8 +22,6 @@ Exports: :meth:`to_dataset` (xarray, for NetCDF), :meth:`to_csv`, with atomic wr
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
