@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from samtb.analysis.campbell import campbell, find_events, plot_campbell, track, write_campbell_csv, write_events_csv
+from samtb.analysis.campbell import campbell, find_events, track, write_campbell_csv, write_events_csv
+from samtb.io.plotting import plot_campbell
 from samtb.io.case import load_case
 from samtb.analysis.frequencies import ModeSet, case_frequencies
 

@@ -1,7 +1,9 @@
 """Stage 3: analyses of a model: free vibration, Campbell diagrams, the Exudyn cross-check.
 
 Imports :mod:`samtb.model`, :mod:`samtb.solve` and :mod:`samtb.common` only; an analysis takes a
-model (or a validated case) and returns an immutable record, never a file or a flag.
+model (or a validated case) and returns an immutable record (plus, for a Campbell diagram, the CSV
+writers of that record, through :func:`samtb.common.files.write_csv`); plots are :mod:`samtb.io.plotting`'s.
+Errors name arguments and case keys, never command-line flags.
 
 * :mod:`~samtb.analysis.bending` -- the chordwise and flapwise bending-only eigenproblems;
 * :mod:`~samtb.analysis.coupled` -- the planar model linearised about its steady state, MAC;

@@ -43,7 +43,7 @@ from samtb.common.errors import CaseError
 from samtb.common.files import write_csv
 
 __all__ = ["Event", "CriticalSpeed", "Campbell", "track", "find_events", "campbell", "write_campbell_csv",
-           "write_events_csv", "plot_campbell"]
+           "write_events_csv"]
 
 
 @dataclass(frozen=True)
@@ -288,40 +288,3 @@ def write_events_csv(c: Campbell, path) -> Path:
     rows = [["critical-speed", cs.order, cs.mode + 1, None, cs.speed, cs.frequency, None] for cs in c.critical_speeds]
     rows += [[e.kind, None, e.i + 1, e.j + 1, e.speed, e.frequency, e.gap] for e in c.events]
     return write_csv(path, cols, rows)
-
-
-def plot_campbell(c: Campbell, path, title: str | None = None) -> Path:
-    """The Campbell diagram as a PNG: branches, engine-order lines, critical speeds, veering zones."""
-    from samtb.io.plotting import figure, save_figure
-
-    fig = figure(figsize=(7.5, 5.5))
-    ax = fig.subplots()
-    s = c.speeds
-    top = np.nanmax(c.frequencies) * 1.05
-    for o in c.engine_orders:
-        ax.plot(s, o * s, color="0.6", lw=0.8, ls="--", zorder=1)
-        sx = min(s[-1], top / o)
-        ax.annotate(f"{o}×", (sx, o * sx), fontsize=8, color="0.4", xytext=(2, 2), textcoords="offset points")
-    flag = c.in_veering()
-    for b in range(c.frequencies.shape[1]):
-        line, = ax.plot(s, c.frequencies[:, b], lw=1.4, label=f"mode {b + 1}", zorder=2)
-        if flag[:, b].any():
-            ax.plot(np.where(flag[:, b], s, np.nan), np.where(flag[:, b], c.frequencies[:, b], np.nan),
-                    lw=4.0, alpha=0.3, color=line.get_color(), zorder=2)
-    if c.critical_speeds:
-        ax.plot([cs.speed for cs in c.critical_speeds], [cs.frequency for cs in c.critical_speeds], "o",
-                mfc="none", mec="k", ms=6, zorder=3, label="critical speeds")
-    for e in c.veerings:
-        ax.annotate("veering", (e.speed, e.frequency), fontsize=7, xytext=(4, -10), textcoords="offset points")
-    ax.set_ylim(0.0, top)
-    ax.set_xlim(s[0], s[-1])
-    if c.dimensionless:
-        ax.set_xlabel(r"speed $\lambda$")
-        ax.set_ylabel(r"frequency $\omega\sqrt{\rho_0A_0l^4/E_0I_0}$")
-    else:
-        ax.set_xlabel(r"hub speed $\Omega$ [rad/s]")
-        ax.set_ylabel(r"natural frequency $\omega$ [rad/s]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
-    ax.set_title(title or f"{c.name}: Campbell diagram ({c.model}, {c.theory}); shaded: veering")
-    return save_figure(fig, path)

@@ -158,7 +158,8 @@ def register(main: click.Group) -> None:
     def campbell(case_file, model, count, modes, speeds, orders, reference, output, csv_path, quiet):
         """Campbell diagram of CASE_FILE: modes tracked by shape (MAC), veering flagged, critical speeds."""
         from samtb.analysis.campbell import campbell as run
-        from samtb.analysis.campbell import plot_campbell, write_campbell_csv, write_events_csv
+        from samtb.analysis.campbell import write_campbell_csv, write_events_csv
+        from samtb.io.plotting import plot_campbell
         from samtb.io.case import load_case
 
         count, count_flag = resolve_count(count, modes)

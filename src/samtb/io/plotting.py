@@ -1,4 +1,4 @@
-"""Figures (matplotlib, Agg backend): the last stage of the data flow; nothing upstream imports this."""
+"""Figures (matplotlib, Agg backend) of results and analyses: tip histories, Campbell diagrams."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 from samtb.common.files import atomic_write
 from samtb.solve.results import SimulationResult
 
-__all__ = ["plot_tip", "figure", "save_figure"]
+__all__ = ["plot_tip", "plot_campbell", "figure", "save_figure"]
 
 
 def figure(*args, **kwargs):
@@ -40,4 +40,42 @@ def plot_tip(result: SimulationResult, path, title: str | None = None) -> Path:
     ax2.grid(alpha=0.3)
     opts = result.model.options
     ax1.set_title(title or f"{result.metadata.get('case', 'samtb')}: {opts.theory}, {opts.modes} modes, {opts.basis} basis")
+    return save_figure(fig, path)
+
+
+def plot_campbell(c, path, title: str | None = None) -> Path:
+    """The Campbell diagram ``c`` (:class:`samtb.analysis.campbell.Campbell`) as a PNG: branches, engine-order
+    lines, critical speeds, veering zones."""
+    import numpy as np
+
+    fig = figure(figsize=(7.5, 5.5))
+    ax = fig.subplots()
+    s = c.speeds
+    top = np.nanmax(c.frequencies) * 1.05
+    for o in c.engine_orders:
+        ax.plot(s, o * s, color="0.6", lw=0.8, ls="--", zorder=1)
+        sx = min(s[-1], top / o)
+        ax.annotate(f"{o}×", (sx, o * sx), fontsize=8, color="0.4", xytext=(2, 2), textcoords="offset points")
+    flag = c.in_veering()
+    for b in range(c.frequencies.shape[1]):
+        line, = ax.plot(s, c.frequencies[:, b], lw=1.4, label=f"mode {b + 1}", zorder=2)
+        if flag[:, b].any():
+            ax.plot(np.where(flag[:, b], s, np.nan), np.where(flag[:, b], c.frequencies[:, b], np.nan),
+                    lw=4.0, alpha=0.3, color=line.get_color(), zorder=2)
+    if c.critical_speeds:
+        ax.plot([cs.speed for cs in c.critical_speeds], [cs.frequency for cs in c.critical_speeds], "o",
+                mfc="none", mec="k", ms=6, zorder=3, label="critical speeds")
+    for e in c.veerings:
+        ax.annotate("veering", (e.speed, e.frequency), fontsize=7, xytext=(4, -10), textcoords="offset points")
+    ax.set_ylim(0.0, top)
+    ax.set_xlim(s[0], s[-1])
+    if c.dimensionless:
+        ax.set_xlabel(r"speed $\lambda$")
+        ax.set_ylabel(r"frequency $\omega\sqrt{\rho_0A_0l^4/E_0I_0}$")
+    else:
+        ax.set_xlabel(r"hub speed $\Omega$ [rad/s]")
+        ax.set_ylabel(r"natural frequency $\omega$ [rad/s]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(title or f"{c.name}: Campbell diagram ({c.model}, {c.theory}); shaded: veering")
     return save_figure(fig, path)
