@@ -120,6 +120,10 @@ class ModelOptions:
     rotary_inertia : add 1/2 int rho I (theta_dot + psi_dot)^2 ds (not in the paper).
     elements, points : axial quadrature (``points=None``: :func:`samtb.model.quadrature.quadrature_rule`).
     root_grading : last/first element length ratio (> 1 refines the root).
+    retardation_time : Kelvin–Voigt retardation time eta [s] of the structural damping
+        (docs/model.md §3.7): every strain carries eta times its rate, the dissipation function
+        is R = 1/2 eta qdot^T K qdot and the generalised damping force -eta K qdot. 0 (default):
+        undamped, the arithmetic of the undamped model unchanged.
     """
 
     theory: str = "timoshenko"
@@ -129,8 +133,12 @@ class ModelOptions:
     elements: int = 4
     points: int | None = None
     root_grading: float = 1.0
+    retardation_time: float = 0.0
 
     def __post_init__(self):
+        eta = self.retardation_time
+        if not (isinstance(eta, (int, float)) and np.isfinite(eta) and eta >= 0):
+            raise ValueError(f"retardation_time must be a finite number >= 0 [s], got {eta!r}")
         if self.theory not in THEORIES:
             raise ValueError(f"theory must be one of {THEORIES}, got {self.theory!r}")
         if int(self.modes) != self.modes or self.modes < 1:
@@ -277,6 +285,11 @@ class Model:
         ``M @ [theta_ddot, q_ddot] + h = [tau, 0]``; leading axes of ``q``, ``qd``
         and ``theta_dot`` are batch axes.
 
+        Structural damping (docs/model.md §3.7): with the retardation time :math:`\eta` the
+        Kelvin–Voigt dissipation function :math:`R = \tfrac12\eta\dot q^TK\dot q` adds
+        :math:`\partial R/\partial\dot q = \eta K\dot q` to the flexible rows of ``h``
+        (with ``K`` the condensed stiffness when the shear field is condensed: exact, §3.7).
+
         This readable numpy form is the source of the equations; :func:`samtb.solve.kernels._assemble`
         is its compiled twin (explicit loops, one state), held equal to round-off by
         ``tests/solve/test_kernels.py``.
@@ -306,6 +319,9 @@ class Model:
         h = np.empty(batch + (n + 1,))
         h[..., 0] = (x * by - y * bx) @ mw
         h[..., 1:] = q @ self.stiffness        # K is symmetric
+        eta = self.options.retardation_time
+        if eta:                                # dR/dqdot of R = 1/2 eta qdot^T K qdot (docs/model.md §3.7)
+            h[..., 1:] += eta * (qd @ self.stiffness)
         h[..., 1 : nt + 1] += (bx[..., None, :] @ wjx + by[..., None, :] @ wjy)[..., 0, :]
         return mass, h
 
@@ -333,6 +349,16 @@ class Model:
 
     def strain_energy(self, q) -> float:
         return 0.5 * float(q @ self.stiffness @ q)
+
+    @property
+    def retardation_time(self) -> float:
+        """Kelvin–Voigt retardation time eta [s] (0: undamped)."""
+        return float(self.options.retardation_time)
+
+    def dissipation_rate(self, qd) -> np.ndarray:
+        """Power dissipated by the structural damping [W]: 2R = eta qdot^T K qdot (docs/model.md §3.7)."""
+        qd = np.asarray(qd, float)
+        return self.retardation_time * np.einsum("...i,ij,...j->...", qd, self.stiffness, qd)
 
     def angular_momentum(self, q, qd, theta_dot) -> float:
         """Angular momentum about the hub axis [kg m^2/s]: dT/d(theta_dot)."""

@@ -15,7 +15,11 @@ lets the step follow the bending dynamics while those modes sit at their
 quasi-static (centrifugal) values.
 
 State layout: prescribed hub ``y = [q, q_dot]``; free hub
-``y = [theta, q, theta_dot, q_dot]``.
+``y = [theta, q, theta_dot, q_dot]``. A damped model (``ModelOptions.retardation_time`` > 0)
+appends the dissipated energy ``D`` [J], :math:`\dot D = \eta\dot q^TK\dot q`
+(docs/model.md §3.7): integrated with the motion, under the same error control, it is as
+accurate as the motion itself, whereas a quadrature of the sampled power would add the error of
+the output grid to the energy balance.
 
 Error control and Jacobian. The coordinates differ in scale by orders of
 magnitude (slope coefficients ~1e-2 rad, stretch coefficients ~1e-5), so the
@@ -87,6 +91,18 @@ def response_scales(model: Model, motion: Motion, duration: float) -> tuple[floa
     estimated from its torque and the rigid inertia. The frequency is the lowest of
     :math:`K\phi = \omega^2 M(0)\phi` over the slope coordinates.
     """
+    q, mass = _static_response(model, motion, duration)
+    sl = model.slices
+    slope = float(np.abs(model.phi_alpha @ q[sl["alpha"]]).max())
+    strain = float(np.abs(model.phi_epsilon @ q[sl["epsilon"]]).max())
+    a = sl["alpha"]
+    evals = scipy.linalg.eigh(model.stiffness[a, a], mass[1:, 1:][a, a], eigvals_only=True, subset_by_index=[0, 0])
+    omega1 = float(np.sqrt(max(evals[0], 0.0)))
+    return slope, strain, omega1
+
+
+def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.ndarray, np.ndarray]:
+    """The static response q of :func:`response_scales` and the mass matrix at rest."""
     n = model.n
     zero = np.zeros(n)
     mass, _ = model.mass_and_bias(zero, zero, 0.0)
@@ -105,14 +121,17 @@ def response_scales(model: Model, motion: Motion, duration: float) -> tuple[floa
     force = kin.jy.T @ (acc * load) + kin.jx.T @ (speed**2 * load)
     full = np.zeros(n)
     full[: model.n_translational] = force
-    q = np.linalg.solve(model.stiffness, full)
-    sl = model.slices
-    slope = float(np.abs(model.phi_alpha @ q[sl["alpha"]]).max())
-    strain = float(np.abs(model.phi_epsilon @ q[sl["epsilon"]]).max())
-    a = sl["alpha"]
-    evals = scipy.linalg.eigh(model.stiffness[a, a], mass[1:, 1:][a, a], eigvals_only=True, subset_by_index=[0, 0])
-    omega1 = float(np.sqrt(max(evals[0], 0.0)))
-    return slope, strain, omega1
+    return np.linalg.solve(model.stiffness, full), mass
+
+
+def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0) -> float:
+    """Absolute tolerance [J] of the dissipated-energy state: ``rtol * fraction`` of the larger of the
+    strain energy of the static response (:func:`response_scales`) and the elastic energy of the initial
+    state (a free decay has no hub load), so that D is held to the relative accuracy of the motion."""
+    q, mass = _static_response(model, motion, duration)
+    k = model.stiffness
+    e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0 + 0.5 * qd0 @ mass[1:, 1:] @ qd0, 1e-30)
+    return tol.rtol * tol.fraction * e_ref
 
 
 def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances) -> np.ndarray:
@@ -149,13 +168,17 @@ class _System:
         n, model = self.n, self.model
         if self.free:
             th_d = y[n + 1]
-            q, qd = y[1 : n + 1], y[n + 2 :]
+            q, qd = y[1 : n + 1], y[n + 2 : 2 * n + 2]
             thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t))
-            return np.concatenate([[th_d], qd, [thdd], qdd])
-        q, qd = y[:n], y[n:]
-        _, th_d, th_dd = self.motion(t)
-        qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd)
-        return np.concatenate([qd, qdd])
+            out = [[th_d], qd, [thdd], qdd]
+        else:
+            q, qd = y[:n], y[n : 2 * n]
+            _, th_d, th_dd = self.motion(t)
+            qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd)
+            out = [qd, qdd]
+        if model.retardation_time:
+            out.append([model.dissipation_rate(qd)])
+        return np.concatenate(out)
 
 
 def _hub_history(motion: Motion, t: np.ndarray, args: kernels.KernelArgs) -> np.ndarray:
@@ -187,7 +210,9 @@ def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *,
     n = model.n
     off = 1 if args.free else 0
     out["q"] = states[:, off : off + n].copy()
-    out["q_dot"] = states[:, 2 * off + n :].copy()
+    out["q_dot"] = states[:, 2 * off + n : 2 * off + 2 * n].copy()
+    # the dissipated energy is the last state of a damped model (see the module docstring)
+    out["dissipated_energy"] = states[:, -1].copy() if model.retardation_time else np.zeros(t.size)
     return out
 
 
@@ -289,6 +314,8 @@ def simulate_model(
         y0 = np.concatenate([[motion.initial_angle], q0, [motion.initial_speed], qd0])
     else:
         y0 = np.concatenate([q0, qd0])
+    if model.retardation_time:
+        y0 = np.append(y0, 0.0)
     if system.free:
         mass0, _ = model.mass_and_bias(q0, qd0, motion.initial_speed)
         d = 1.0 / np.sqrt(np.diag(mass0))
@@ -298,6 +325,8 @@ def simulate_model(
                 "rotary inertia, the hub angle and the beam's root shear rotation are the same motion; give "
                 "hub.moment_of_inertia > 0, hub.radius > 0 or model.rotary_inertia = true") from None
     atol = _atol_vector(model, motion, duration, tolerances)
+    if model.retardation_time:
+        atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
     jac_scale = atol / tolerances.rtol
     if method not in _SOLVERS:
         raise ValueError(f"method must be one of {tuple(_SOLVERS)}, got {method!r}")

@@ -25,7 +25,8 @@ so after editing those laws, touch this file (or clear ``__pycache__``) to recom
 
 ``pack(model, motion)`` gathers a model and a motion into a :class:`KernelArgs` record, the
 named fields the kernels read; the state layout is the one of :mod:`samtb.solve.integrate`
-(prescribed ``[q, q_dot]``, free ``[theta, q, theta_dot, q_dot]``).
+(prescribed ``[q, q_dot]``, free ``[theta, q, theta_dot, q_dot]``; a damped model appends the
+dissipated energy, ``[..., D]``, :math:`\dot D = \eta\dot q^TK\dot q`).
 """
 
 from __future__ import annotations
@@ -96,6 +97,7 @@ class KernelArgs(NamedTuple):
     hub_inertia: float         # J_h [kg m^2]
     rot_hub: float             # int rho I ds [kg m^2] (0 without rotary inertia)
     max_slope: float           # divergence limit of check() [rad]
+    retardation_time: float    # Kelvin–Voigt eta [s]; > 0 appends the dissipated energy to the state
     law: HubLaw
     phi_alpha: np.ndarray
     phi_epsilon: np.ndarray
@@ -163,7 +165,8 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
         kinematics=KINEMATICS_CODES[model.kinematics_kind], n_alpha=int(model.n_alpha),
         n_epsilon=int(model.n_epsilon), n=int(model.n), free=isinstance(motion, FreeHub),
         hub_radius=float(model.hub.radius), hub_inertia=float(model.hub.moment_of_inertia),
-        rot_hub=float(model.rot_hub), max_slope=float(max_slope), law=hub_law(motion, strict=strict),
+        rot_hub=float(model.rot_hub), max_slope=float(max_slope),
+        retardation_time=float(model.options.retardation_time), law=hub_law(motion, strict=strict),
         phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
         node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
         rot_coupling=c(model.rot_coupling),
@@ -335,11 +338,17 @@ def _assemble(args, q, qd, theta_dot):
         mass[1:, 1:] += args.rot_mass
         mass[0, 1:] += args.rot_coupling
         mass[1:, 0] += args.rot_coupling
+    eta = args.retardation_time
     for a in range(n):
         s = 0.0
         for b in range(n):
             s += stiff[a, b] * q[b]
         h[1 + a] += s
+        if eta != 0.0:   # dR/dqdot, R = 1/2 eta qdot^T K qdot (docs/model.md §3.7)
+            sd = 0.0
+            for b in range(n):
+                sd += stiff[a, b] * qd[b]
+            h[1 + a] += eta * sd
     tip = (r0 + ig[m, 0], ig[m, 1])
     return mass, h, x, y, jx, jy, xd, yd, xc, yc, tip
 
@@ -385,23 +394,40 @@ def mass_and_bias(args, q, qd, theta_dot):
 
 
 @njit(cache=True)
+def _dissipation_rate(args, qd):
+    """eta qdot^T K qdot [W], the rate of the dissipated energy (the last state of a damped model)."""
+    stiff = args.stiffness
+    s = 0.0
+    for a in range(args.n):
+        r = 0.0
+        for b in range(args.n):
+            r += stiff[a, b] * qd[b]
+        s += qd[a] * r
+    return args.retardation_time * s
+
+
+@njit(cache=True)
 def rhs(t, y, args):
-    """First-order right-hand side dy/dt for the state layout of :mod:`samtb.solve.integrate`."""
+    """First-order right-hand side dy/dt for the state layout of :mod:`samtb.solve.integrate`
+    (a damped model carries the dissipated energy as its last state)."""
     n = args.n
     out = np.empty(y.size)
+    damped = args.retardation_time != 0.0
     if not args.free:
         q = y[:n].copy()
-        qd = y[n:].copy()
+        qd = y[n : 2 * n].copy()
         _, thd, thdd = _prescribed(args.law, t)
         mass, h = mass_and_bias(args, q, qd, thd)
         b = -h[1:] - mass[1:, 0] * thdd
         qdd = _spd_solve(np.ascontiguousarray(mass[1:, 1:]), b)
         out[:n] = qd
-        out[n:] = qdd
+        out[n : 2 * n] = qdd
+        if damped:
+            out[2 * n] = _dissipation_rate(args, qd)
         return out
     q = y[1 : n + 1].copy()
     thd = y[n + 1]
-    qd = y[n + 2 :].copy()
+    qd = y[n + 2 : 2 * n + 2].copy()
     tau = _torque(args.law, t)
     mass, h = mass_and_bias(args, q, qd, thd)
     b = -h
@@ -409,7 +435,9 @@ def rhs(t, y, args):
     acc = _spd_solve(mass, b)
     out[0] = thd
     out[1 : n + 1] = qd
-    out[n + 1 :] = acc
+    out[n + 1 : 2 * n + 2] = acc
+    if damped:
+        out[2 * n + 2] = _dissipation_rate(args, qd)
     return out
 
 
@@ -455,11 +483,11 @@ def outputs(args, extra, t, states, drive):
         y = states[i]
         if not args.free:
             q = y[:n].copy()
-            qd = y[n:].copy()
+            qd = y[n : 2 * n].copy()
             th, thd, thdd = drive[i, 0], drive[i, 1], drive[i, 2]
             tau = 0.0
         else:
-            th, q, thd, qd = y[0], y[1 : n + 1].copy(), y[n + 1], y[n + 2 :].copy()
+            th, q, thd, qd = y[0], y[1 : n + 1].copy(), y[n + 1], y[n + 2 : 2 * n + 2].copy()
             tau = drive[i, 0]
             thdd = 0.0
         mass, h, x, yy, jx, jy, xd, yd, xc, yc, tip = _assemble(args, q, qd, thd)

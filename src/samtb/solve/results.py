@@ -1,4 +1,4 @@
-"""Results of a time simulation: histories, derived loads and energies, export.
+r"""Results of a time simulation: histories, derived loads and energies, export.
 
 A :class:`SimulationResult` holds the sampled state and everything derived
 from it at the output times:
@@ -14,6 +14,8 @@ from it at the output times:
   (``M = EI psi'``, ``Q = kappa G A gamma``: a tip load +F gives Q = +F, M = +F l);
   ``root_bending_moment_elastic = EI psi'(0)`` is kept for comparison;
 * ``kinetic_energy``, ``strain_energy`` [J], ``angular_momentum`` [kg m^2/s];
+* ``dissipated_energy`` [J]: the work done by the structural damping since t = 0,
+  :math:`\int_0^t\eta\dot q^TK\dot q\,dt` (zero without damping; docs/model.md §3.7);
 * the coordinates ``q`` and ``q_dot`` (layout: :class:`samtb.model.equations.Model`).
 
 Exports: :meth:`to_dataset` (xarray, for NetCDF), :meth:`to_csv`, with atomic writes.
@@ -37,7 +39,7 @@ __all__ = ["UNITS", "SimulationResult", "SolverStats", "CSV_COLUMNS"]
 CSV_COLUMNS = (
     "t", "theta", "theta_dot", "theta_ddot", "u_tip", "v_tip", "torque",
     "root_axial_force", "root_shear_force", "root_bending_moment", "root_bending_moment_elastic",
-    "kinetic_energy", "strain_energy", "angular_momentum",
+    "kinetic_energy", "strain_energy", "angular_momentum", "dissipated_energy",
 )
 
 #: the SI unit of every history (the NetCDF ``units`` attributes)
@@ -45,7 +47,7 @@ UNITS = {
     "t": "s", "theta": "rad", "theta_dot": "rad/s", "theta_ddot": "rad/s^2", "u_tip": "m", "v_tip": "m",
     "torque": "N m", "root_axial_force": "N", "root_shear_force": "N", "root_bending_moment": "N m",
     "root_bending_moment_elastic": "N m", "kinetic_energy": "J", "strain_energy": "J",
-    "angular_momentum": "kg m^2/s",
+    "angular_momentum": "kg m^2/s", "dissipated_energy": "J",
 }
 
 
@@ -84,6 +86,7 @@ class SimulationResult:
     kinetic_energy: np.ndarray
     strain_energy: np.ndarray
     angular_momentum: np.ndarray
+    dissipated_energy: np.ndarray
     stats: SolverStats
     metadata: dict = field(default_factory=dict)
 
@@ -156,6 +159,7 @@ class SimulationResult:
             solver_message=self.stats.message,
             theory=self.model.options.theory, basis=self.model.options.basis, modes=self.model.options.modes,
             rotary_inertia=int(self.model.options.rotary_inertia),
+            retardation_time=float(self.model.options.retardation_time),
         )
         if shapes:
             attrs.update(beam_length=float(self.model.beam.length), hub_radius=float(self.model.hub.radius))
