@@ -159,3 +159,35 @@ def test_kernel_record_has_one_numba_type():
     c = kernels.pack(build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=2)), TABLE, strict=False)
     assert typeof(a) == typeof(b) == typeof(c)
     assert c.law.kind == kernels.NO_LAW and b.free and not a.free
+
+
+@pytest.mark.parametrize("theory,basis,rot", [
+    ("timoshenko", "default", False), ("timoshenko", "paper", True), ("euler-bernoulli", "default", False),
+    ("hybrid", "default", False), ("linear", "default", False),
+])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.pulse(5.0, 2.0, initial_speed=0.5)], ids=["spinup", "pulse"])
+def test_compiled_rhs_equals_numpy_with_damping(theory, basis, rot, motion):
+    """A damped model (Kelvin–Voigt, eta = 2 ms: docs/model.md §3.7): the kernel's damping force equals the
+    numpy source's, M and h to 1e-13 as in test_compiled_rhs_equals_numpy, and the extra state (the
+    dissipated energy, rate eta qdot^T K qdot) to the same 1e-10 as the accelerations."""
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis, rotary_inertia=rot,
+                                                          retardation_time=2e-3))
+    system = _System(model, motion)
+    rng = np.random.default_rng(3)
+    size = 2 * model.n + (2 if system.free else 0) + 1
+    y = 0.05 * rng.standard_normal(size)
+    args = kernels.pack(model, motion)
+    for t in (0.3, 7.0, 20.0):
+        ref = system(t, y)
+        got = kernels.rhs(t, y, args)
+        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
+        assert abs(got[-1] - ref[-1]) <= 1e-12 * abs(ref[-1]) and ref[-1] > 0
+    q, qd = y[: model.n], y[model.n : 2 * model.n]
+    mass, h = model.mass_and_bias(q, qd, 1.3)
+    mk, hk = kernels.mass_and_bias(args, q.copy(), qd.copy(), 1.3)
+    assert np.allclose(mk, mass, rtol=1e-13, atol=1e-13 * np.abs(mass).max())
+    assert np.allclose(hk, h, rtol=1e-13, atol=1e-13 * np.abs(h).max())
+    # and the damping really acts: the bias differs from the undamped model's by eta K qdot
+    _, h0 = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis,
+                                                          rotary_inertia=rot)).mass_and_bias(q, qd, 1.3)
+    assert np.allclose(h[1:] - h0[1:], 2e-3 * model.stiffness @ qd, rtol=1e-12, atol=1e-12 * np.abs(h).max())

@@ -39,6 +39,10 @@ class Linearisation:
     :math:`\int\rho A\dot x_f^2`, :math:`\int\rho A\dot y_f^2` (floating-frame
     components) and :math:`\int\rho I\dot\psi^2`; they sum to ``mass``.
     ``residual`` is :math:`h_q(q_{ref}, 0, \Omega)` (zero at the steady state).
+    ``damping`` is the structural damping matrix :math:`C = \partial^2R/\partial\dot q^2 = \eta K_0`
+    (``K_0`` the material stiffness ``Model.stiffness``; the strains are linear in the coordinates, so
+    it is the same about any reference; docs/model.md §3.7), zero without damping: the eigenproblem
+    is then :math:`M\ddot x + (G + C)\dot x + Kx = 0`.
     """
 
     speed: float
@@ -51,6 +55,11 @@ class Linearisation:
     transverse_mass: np.ndarray
     rotary_mass: np.ndarray
     residual: np.ndarray
+    damping: np.ndarray | None = None
+
+    @property
+    def damped(self) -> bool:
+        return self.damping is not None and bool(np.any(self.damping))
 
 
 def steady_state_newton(model: Model, speed: float, q0=None, tol: float = 1e-13, max_iter: int = 30) -> np.ndarray:
@@ -99,18 +108,24 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady")
     tr[:nt, :nt] = jy.T @ wjy
     return Linearisation(speed=speed, q_ref=q, reference=reference, mass=mass[1:, 1:], stiffness=symmetric_part(kt),
                          gyroscopic=g, axial_mass=ax, transverse_mass=tr,
-                         rotary_mass=np.array(model.rot_mass, dtype=float), residual=r)
+                         rotary_mass=np.array(model.rot_mass, dtype=float), residual=r,
+                         damping=model.retardation_time * np.array(model.stiffness, dtype=float))
 
 
 @dataclass(frozen=True)
 class CoupledModes:
-    """Gyroscopic modes at one speed: frequencies [rad/s] ascending, complex shapes (columns), participation.
+    r"""Gyroscopic modes at one speed: frequencies [rad/s] ascending, complex shapes (columns), participation.
 
     ``bending_participation`` is each mode's share of kinetic energy in transverse
     translation and section rotation, ``axial_participation`` the share in axial
     translation (floating frame); they sum to one. ``real_parts`` are the real
     parts of the eigenvalues: ~0 for a stable undamped system, > 0 for the
     divergence beyond the first axial frequency (whose frequency is then 0).
+    With structural damping (``Linearisation.damping``) ``frequencies`` are the damped frequencies
+    :math:`|\mathrm{Im}\,\lambda|`, ``natural_frequencies`` :math:`|\lambda|` and
+    ``damping_ratios`` :math:`\zeta = -\mathrm{Re}\,\lambda/|\lambda|` (so
+    :math:`\lambda = -\zeta\omega_n \pm i\omega_n\sqrt{1-\zeta^2}`); without damping the ratios are 0
+    and the natural frequencies are the frequencies.
     """
 
     speed: float
@@ -120,6 +135,8 @@ class CoupledModes:
     axial_participation: np.ndarray
     real_parts: np.ndarray
     linearisation: Linearisation
+    damping_ratios: np.ndarray | None = None
+    natural_frequencies: np.ndarray | None = None
 
 
 def coupled_modes(lin: Linearisation, count: int | None = None) -> CoupledModes:
@@ -131,20 +148,31 @@ def coupled_modes(lin: Linearisation, count: int | None = None) -> CoupledModes:
     frequencies are :math:`|\mathrm{Im}\,\lambda|` of one of each pair.
     Shapes are normalised to unit modal mass :math:`x^HMx = 1`, with the
     largest coordinate real and positive.
+
+    With structural damping the QEP is :math:`(\lambda^2M + \lambda(G + C) + K)x = 0`; the pairs are
+    :math:`-\zeta\omega_n \pm i\omega_d`. A mode damped beyond critical (:math:`\zeta \ge 1`: two real
+    negative eigenvalues, no oscillation, e.g. the stretch modes under a large retardation time) has no
+    frequency and is not listed; asking for more modes than oscillate is an error naming ``count``.
     """
     m, k, g = lin.mass, lin.stiffness, lin.gyroscopic
     n = m.shape[0]
-    count = n if count is None else int(count)
+    every = count is None
+    count = n if every else int(count)
     if not 1 <= count <= n:
         raise CaseError("count", count, f"must lie in 1..{n} (the number of generalised coordinates)")
     cho = scipy.linalg.cho_factor(m, check_finite=False)
     a = np.zeros((2 * n, 2 * n))
     a[:n, n:] = np.eye(n)
     a[n:, :n] = -scipy.linalg.cho_solve(cho, k, check_finite=False)
-    a[n:, n:] = -scipy.linalg.cho_solve(cho, g, check_finite=False)
+    damped = lin.damped
+    a[n:, n:] = -scipy.linalg.cho_solve(cho, g + lin.damping if damped else g, check_finite=False)
     lam, z = scipy.linalg.eig(a, check_finite=False)
     # one of each pair: the upper half-plane; a real (divergent) pair has Im = 0 exactly: keep Re >= 0
     keep = np.flatnonzero((lam.imag > 0) | ((lam.imag == 0) & (lam.real >= 0)))
+    if damped and keep.size < count and every:
+        count = keep.size
+    elif damped and keep.size < count:
+        raise CaseError("count", count, f"only {keep.size} modes oscillate (the others are damped beyond critical)")
     keep = keep[np.argsort(np.abs(lam[keep].imag), kind="stable")][:count]
     lam, x = lam[keep], z[:n, keep]
     x = x / np.sqrt(np.einsum("ij,ik,kj->j", x.conj(), m, x).real)[None, :]
@@ -154,8 +182,14 @@ def coupled_modes(lin: Linearisation, count: int | None = None) -> CoupledModes:
     e_ax = np.einsum("ij,ik,kj->j", x.conj(), lin.axial_mass, x).real
     e_tr = np.einsum("ij,ik,kj->j", x.conj(), lin.transverse_mass + lin.rotary_mass, x).real
     tot = e_ax + e_tr
+    if damped:
+        natural = np.abs(lam)
+        ratios = -lam.real / natural
+    else:
+        natural, ratios = np.abs(lam.imag), np.zeros(lam.size)
     return CoupledModes(speed=lin.speed, frequencies=np.abs(lam.imag), vectors=x, bending_participation=e_tr / tot,
-                        axial_participation=e_ax / tot, real_parts=lam.real, linearisation=lin)
+                        axial_participation=e_ax / tot, real_parts=lam.real, linearisation=lin,
+                        damping_ratios=ratios, natural_frequencies=natural)
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray, weight: np.ndarray | None = None) -> np.ndarray:

@@ -179,6 +179,7 @@ class ModeSet:
     shapes: np.ndarray
     bending_participation: np.ndarray | None = None
     real_parts: np.ndarray | None = None
+    damping_ratios: np.ndarray | None = None      # coupled model with structural damping only
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,7 +217,8 @@ def mode_solver(system: CaseSystem, model: str, reference: str = "steady") -> Mo
         v = v * np.exp(-1j * np.angle(v[np.argmax(np.abs(v), axis=0), np.arange(v.shape[1])]))[None, :]
         shapes = normalise_shapes(v.real).T
         return ModeSet(float(w), s.frequencies, s.vectors, s.linearisation.mass, shapes,
-                       s.bending_participation, s.real_parts), q
+                       s.bending_participation, s.real_parts,
+                       s.damping_ratios if s.linearisation.damped else None), q
 
     return ModeSolver(solve, mdl.n)
 
@@ -246,13 +248,15 @@ def frequencies_over_speeds(system: CaseSystem, model: str, hub_speeds, count: i
 # ---------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FrequencyTable:
-    """Natural frequencies of a case over speeds, lowest first (sorted by frequency at each speed).
+    r"""Natural frequencies of a case over speeds, lowest first (sorted by frequency at each speed).
 
     ``speeds`` (n_speeds,) and ``frequencies`` (n_speeds, K) are dimensionless
     (lambda and omega sqrt(rho0 A0 l^4/(E0 I0))) when ``dimensionless`` is true,
     otherwise rad/s (``frequencies_hz`` gives Hz). ``bending_participation``
     (coupled model): each mode's bending share of kinetic energy. ``shapes``
     (n_speeds, K, len(xi)): transverse mode shapes (unit maximum, tip >= 0).
+    ``damping_ratios`` (coupled model of a damped case, docs/model.md §3.7): zeta of each mode; the
+    ``frequencies`` are then the damped ones, :math:`|\mathrm{Im}\,\lambda|`.
     """
 
     model: str
@@ -265,6 +269,7 @@ class FrequencyTable:
     shapes: np.ndarray | None = None
     basis_size: int = 0
     reference: str | None = None
+    damping_ratios: np.ndarray | None = None
 
     @property
     def units(self) -> str:
@@ -285,6 +290,8 @@ class FrequencyTable:
             cols.append("frequency_hz")
         if self.bending_participation is not None:
             cols.append("bending_participation")
+        if self.damping_ratios is not None:
+            cols.append("damping_ratio")
         return cols
 
     def rows(self):
@@ -296,6 +303,8 @@ class FrequencyTable:
                     row.append(float(self.frequencies[i, j] / (2.0 * np.pi)))
                 if self.bending_participation is not None:
                     row.append(float(self.bending_participation[i, j]))
+                if self.damping_ratios is not None:
+                    row.append(float(self.damping_ratios[i, j]))
                 yield row
 
 
@@ -318,5 +327,6 @@ def case_frequencies(case, *, model: str = "bending", count: int = 3, speeds: Se
     part = np.array([s.bending_participation for s in sets]) if model == "coupled" else None
     shapes = np.array([s.shapes for s in sets])
     size = sets[0].vectors.shape[0]
+    ratios = np.array([s.damping_ratios for s in sets]) if sets[0].damping_ratios is not None else None
     return FrequencyTable(model, system.options.theory, speeds, freq, system.dimensionless, part,
-                          shape_grid(), shapes, size, reference if model == "coupled" else None)
+                          shape_grid(), shapes, size, reference if model == "coupled" else None, ratios)

@@ -211,8 +211,6 @@ def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *,
     off = 1 if args.free else 0
     out["q"] = states[:, off : off + n].copy()
     out["q_dot"] = states[:, 2 * off + n : 2 * off + 2 * n].copy()
-    # the dissipated energy is the last state of a damped model (see the module docstring)
-    out["dissipated_energy"] = states[:, -1].copy() if model.retardation_time else np.zeros(t.size)
     return out
 
 
@@ -353,6 +351,9 @@ def simulate_model(
     )
     t_out = t_eval[: run.filled]
     out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
+    # the dissipated energy is the last state of a damped model (see the module docstring)
+    out["dissipated_energy"] = (run.samples[: run.filled, -1].copy() if model.retardation_time
+                                else np.zeros(t_out.size))
     result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
     if run.failure is not None:
         raise SimulationError(f"simulation stopped at t = {run.t_stop:.6g} s: {run.failure}", run.t_stop, result)
