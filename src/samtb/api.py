@@ -34,7 +34,7 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
         raise CaseError("simulation", MISSING, "a simulation needs a [simulation] table")
     sim = case.simulation
     kw = dict(tolerances=sim.tolerances, method=sim.method, engine=sim.engine, max_step=sim.max_step, progress=progress,
-              metadata={"case": case.name})
+              metadata={"case": case.name, **(case.damping.metadata() if case.damping else {})})
     kw.update(overrides)
     try:
         result = simulate_model(model, case.motion, sim.duration, sim.output_step, **kw)

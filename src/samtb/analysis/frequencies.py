@@ -180,6 +180,7 @@ class ModeSet:
     bending_participation: np.ndarray | None = None
     real_parts: np.ndarray | None = None
     damping_ratios: np.ndarray | None = None      # coupled model with structural damping only
+    natural_frequencies: np.ndarray | None = None  # |lambda| [rad/s], same
 
 
 @dataclass(frozen=True, eq=False)
@@ -218,7 +219,8 @@ def mode_solver(system: CaseSystem, model: str, reference: str = "steady") -> Mo
         shapes = normalise_shapes(v.real).T
         return ModeSet(float(w), s.frequencies, s.vectors, s.linearisation.mass, shapes,
                        s.bending_participation, s.real_parts,
-                       s.damping_ratios if s.linearisation.damped else None), q
+                       s.damping_ratios if s.linearisation.damped else None,
+                       s.natural_frequencies if s.linearisation.damped else None), q
 
     return ModeSolver(solve, mdl.n)
 
@@ -255,8 +257,10 @@ class FrequencyTable:
     otherwise rad/s (``frequencies_hz`` gives Hz). ``bending_participation``
     (coupled model): each mode's bending share of kinetic energy. ``shapes``
     (n_speeds, K, len(xi)): transverse mode shapes (unit maximum, tip >= 0).
-    ``damping_ratios`` (coupled model of a damped case, docs/model.md §3.7): zeta of each mode; the
-    ``frequencies`` are then the damped ones, :math:`|\mathrm{Im}\,\lambda|`.
+    ``damping_ratios`` and ``natural_frequencies`` (coupled model of a damped case, docs/model.md §3.7):
+    :math:`\zeta = -\mathrm{Re}\,\lambda/|\lambda|` and :math:`\omega_n = |\lambda|` of each mode; the
+    ``frequencies`` are then the damped ones, :math:`\omega_d = |\mathrm{Im}\,\lambda| = \omega_n\sqrt{1-\zeta^2}`
+    (columns ``damping_ratio`` and ``natural_frequency``, added after the others).
     """
 
     model: str
@@ -270,6 +274,7 @@ class FrequencyTable:
     basis_size: int = 0
     reference: str | None = None
     damping_ratios: np.ndarray | None = None
+    natural_frequencies: np.ndarray | None = None
 
     @property
     def units(self) -> str:
@@ -291,7 +296,7 @@ class FrequencyTable:
         if self.bending_participation is not None:
             cols.append("bending_participation")
         if self.damping_ratios is not None:
-            cols.append("damping_ratio")
+            cols += ["damping_ratio", "natural_frequency"]
         return cols
 
     def rows(self):
@@ -304,7 +309,7 @@ class FrequencyTable:
                 if self.bending_participation is not None:
                     row.append(float(self.bending_participation[i, j]))
                 if self.damping_ratios is not None:
-                    row.append(float(self.damping_ratios[i, j]))
+                    row += [float(self.damping_ratios[i, j]), float(self.natural_frequencies[i, j])]
                 yield row
 
 
@@ -327,6 +332,8 @@ def case_frequencies(case, *, model: str = "bending", count: int = 3, speeds: Se
     part = np.array([s.bending_participation for s in sets]) if model == "coupled" else None
     shapes = np.array([s.shapes for s in sets])
     size = sets[0].vectors.shape[0]
-    ratios = np.array([s.damping_ratios for s in sets]) if sets[0].damping_ratios is not None else None
+    damped = sets[0].damping_ratios is not None
+    ratios = np.array([s.damping_ratios for s in sets]) if damped else None
+    natural = np.array([s.natural_frequencies for s in sets]) * system.frequency_scale if damped else None
     return FrequencyTable(model, system.options.theory, speeds, freq, system.dimensionless, part,
-                          shape_grid(), shapes, size, reference if model == "coupled" else None, ratios)
+                          shape_grid(), shapes, size, reference if model == "coupled" else None, ratios, natural)

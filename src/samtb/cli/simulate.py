@@ -60,6 +60,8 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
         s = result.stats
         o = case.options
         click.echo(f"case            {case.name}  ({o.theory}, {o.modes} modes/field, {o.basis} basis)")
+        if case.damping is not None:
+            click.echo(f"damping         {case.damping.describe()}")
         click.echo(f"solver          {s.method}: {s.steps} steps, {s.rhs_evaluations} RHS and "
                    f"{s.jacobian_evaluations} Jacobian evaluations, {s.wall_time:.2f} s")
         click.echo(f"max |v_tip|     {abs(result.v_tip[i]):.6g} m at t = {result.t[i]:.4g} s (v_tip = {result.v_tip[i]:.6g} m)")

@@ -133,6 +133,13 @@ def register(main: click.Group) -> None:
                        + "".join(f"mode {k + 1}{unit}".rjust(18) for k in range(table.count)))
             for s, f in zip(table.speeds, table.frequencies):
                 click.echo(f"{s:<14.6g}" + "".join(f"{v:18.8g}" for v in f))
+            if table.damping_ratios is not None:
+                click.echo(f"damping {case.damping.describe()}: damped frequencies above; damping ratios")
+                for s, z in zip(table.speeds, table.damping_ratios):
+                    click.echo(f"{s:<14.6g}" + "".join(f"{v:18.8g}" for v in z))
+            elif case.damping is not None and case.damping.retardation_time > 0:
+                click.echo(f"damping {case.damping.describe()}: not in the {model} problem "
+                           "(damped frequencies and ratios: --model coupled)")
             click.echo(f"wrote  {output}")
 
     @main.command()

@@ -22,13 +22,14 @@ Schema (SI units; see README and ``examples/``)::
     [simulation] duration, output_step, rtol, atol_slope, atol_strain, method, engine, max_step
     [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
     [vibration]  speeds (rad/s) for the frequency analysis of a dimensional case
+    [damping]    retardation_time (s) | ratio, mode: Kelvin–Voigt structural damping
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
@@ -44,7 +45,7 @@ from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
 
-__all__ = ["CaseError", "MISSING", "Case", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
+__all__ = ["CaseError", "MISSING", "Case", "Damping", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
 
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
@@ -174,9 +175,42 @@ class VibrationIn(_Strict):
     speeds: list[Annotated[float, Field(ge=0)]] = [0.0]
 
 
+class DampingIn(_Strict):
+    retardation_time: Optional[NonNegative] = None
+    ratio: Optional[Annotated[float, Field(ge=0, lt=1)]] = None
+    mode: Annotated[int, Field(ge=1)] = 1
+
+
+@dataclass(frozen=True)
+class Damping:
+    """The structural damping of a case (docs/model.md §3.7): the Kelvin–Voigt retardation time
+    ``retardation_time`` [s] the model uses and, when the case gave a damping ratio instead, that
+    ``ratio`` [-], the ``mode`` it applies to and its frequency ``omega`` [rad/s] (the non-rotating
+    bending problem of the case's theory): ``retardation_time = 2 ratio / omega``."""
+
+    retardation_time: float
+    ratio: float | None = None
+    mode: int | None = None
+    omega: float | None = None
+
+    def metadata(self) -> dict:
+        """The entries a result records (``retardation_time`` [s]; ``damping_ratio``, ``damping_mode``)."""
+        out = {"retardation_time": self.retardation_time}
+        if self.ratio is not None:
+            out.update(damping_ratio=self.ratio, damping_mode=self.mode)
+        return out
+
+    def describe(self) -> str:
+        """One line for a summary, e.g. ``eta = 0.0137 s (zeta = 0.02 in mode 1, omega = 2.91 rad/s)``."""
+        text = f"eta = {self.retardation_time:.6g} s (Kelvin-Voigt)"
+        if self.ratio is not None:
+            text += f", from zeta = {self.ratio:g} in mode {self.mode} (omega = {self.omega:.6g} rad/s at rest)"
+        return text
+
+
 _MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
-_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration")
+_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping")
 
 
 @dataclass(frozen=True)
@@ -204,6 +238,7 @@ class Case:
     dimensionless: DimensionlessIn | None = None
     vibration: VibrationIn | None = None
     data: dict = field(default_factory=dict, repr=False)
+    damping: Damping | None = None
 
 
 def _fmt_loc(prefix: str, loc) -> str:
@@ -328,6 +363,10 @@ def case_from_dict(data: dict, name: str = "case") -> Case:
             beam.properties(_probe_points())
         except ValueError as exc:
             raise CaseError("material", data["material"], str(exc)) from None
+    damping = None
+    if "damping" in data:
+        damping = _damping(_parse(DampingIn, data["damping"], "damping"), beam, hub, options)
+        options = replace(options, retardation_time=damping.retardation_time)
     if "motion" in data:
         motion = _motion(data["motion"])
     if "simulation" in data:
@@ -337,7 +376,31 @@ def case_from_dict(data: dict, name: str = "case") -> Case:
         tol = Tolerances(rtol=s.rtol, atol_slope=s.atol_slope, atol_strain=s.atol_strain)
         sim = SimulationSettings(s.duration, s.output_step, tol, s.method, s.max_step or math.inf, s.engine)
     return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
-                dimensionless=dimensionless, vibration=vibration, data=data)
+                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping)
+
+
+def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
+    """The retardation time of ``[damping]``: given, or eta = 2 zeta / omega_k (stiffness-proportional damping
+    gives mode k the ratio zeta_k = eta omega_k / 2) with omega_k of the non-rotating bending problem."""
+    if beam is None:
+        raise CaseError("damping", "[damping]", "needs a dimensional case ([beam] and [material])")
+    if d.retardation_time is not None and d.ratio is not None:
+        raise CaseError("damping.ratio", d.ratio, "give either damping.retardation_time or damping.ratio, not both")
+    if d.ratio is None:
+        if "mode" in d.model_fields_set:
+            raise CaseError("damping.mode", d.mode, "applies to damping.ratio only")
+        return Damping(float(d.retardation_time or 0.0))
+    from samtb.analysis.bending import bending_problem_from_model   # io comes after analysis
+    from samtb.model.equations import build_model
+
+    # the bending of the case's discretisation; the comparison kinematics bend as Euler–Bernoulli beams
+    theory = options.theory if options.theory in ("timoshenko", "euler-bernoulli") else "euler-bernoulli"
+    problem = bending_problem_from_model(build_model(beam, hub, replace(options, theory=theory)))
+    if d.mode > problem.size:
+        raise CaseError("damping.mode", d.mode, f"must lie in 1..{problem.size} (the bending modes of the basis; "
+                        "raise [model] modes for more)")
+    omega = float(problem.solve(0.0, d.mode).frequencies[d.mode - 1])
+    return Damping(2.0 * d.ratio / omega, float(d.ratio), int(d.mode), omega)
 
 
 def _probe_points():
@@ -382,7 +445,7 @@ TABLE_KINDS: dict[str, tuple[str, ...]] = {"material": tuple(_MATERIALS), "motio
 DEFAULT_KINDS: dict[str, str | None] = {"material": "homogeneous", "motion": None}
 
 _SINGLE_TABLES = {"hub": HubIn, "beam": BeamIn, "model": ModelIn, "simulation": SimulationIn,
-                  "dimensionless": DimensionlessIn, "vibration": VibrationIn}
+                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn}
 _KIND_MODELS = {"material": _MATERIALS, "motion": _MOTIONS}
 #: Free-form tables validated later with one of these models (``motion.torque``: see :func:`_motion`).
 _LATE_MODELS = {"torque": (PulseIn, TorqueTableIn)}
