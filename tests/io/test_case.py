@@ -246,7 +246,7 @@ SCHEMAS = {
     "motion": [config.SpinUpIn, config.ConstantIn, config.TableIn, config.FreeIn],
     "motion.torque": [config.PulseIn, config.TorqueTableIn],
     "simulation": [config.SimulationIn], "dimensionless": [config.DimensionlessIn],
-    "vibration": [config.VibrationIn],
+    "vibration": [config.VibrationIn], "damping": [config.DampingIn],
 }
 
 

@@ -54,7 +54,7 @@ def damping_force(model, q, q_dot, theta_dot=1.7):
 def test_damping_force_is_the_gradient_of_the_dissipation_function(theory, basis):
     """dR/dqdot by central differences of the independent R (exact for a quadratic R up to round-off): the
     damping force of every theory, uncondensed (the shear field dynamic, rotary_inertia = true, when there
-    is one). Tolerance 1e-7 of the largest entry: differences of R on a 200-point rule; seen ~1e-9."""
+    is one). Tolerance 1e-7 of the largest entry: differences of R on a 200-point rule; seen 4e-12."""
     rot = theory == "timoshenko"
     model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, basis=basis, modes=4, rotary_inertia=rot,
                                                           retardation_time=ETA))
@@ -112,7 +112,7 @@ def test_complex_eigenvalues_give_zeta_of_stiffness_proportional_damping():
     """The non-rotating linearisation is M x'' + eta K x' + K x = 0 with C = eta K: every mode has
     zeta_k = eta omega_k / 2 and damped frequency omega_k sqrt(1 - zeta_k^2), omega_k the undamped ones
     (classical modal damping; Clough & Penzien, Dynamics of Structures, §12). Checked for the 4 lowest
-    modes (zeta up to ~0.9, bending and stretch) to 1e-9."""
+    modes (zeta 0.015 to 0.3) to 1e-9; seen 9e-13."""
     eta = 2e-4
     undamped = coupled_modes(linearise(build_model(BEAM, Hub(), ModelOptions(modes=4)), 0.0, reference="undeformed"))
     damped = coupled_modes(linearise(build_model(BEAM, Hub(), ModelOptions(modes=4, retardation_time=eta)), 0.0,

@@ -29,7 +29,7 @@ Events, found on the tracked branches:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -207,10 +207,17 @@ def campbell(case, *, model: str = "coupled", count: int = 6, speeds=None, engin
     rad/s otherwise. ``extra`` more modes are computed as tracking candidates. Bad input raises
     :class:`~samtb.common.errors.CaseError` naming the argument (``count``, ``speeds``,
     ``engine_orders``, ``reference``) or the case key.
+
+    Structural damping (``[damping]``) is left out: the branches are the undamped natural frequencies
+    (the damped ones differ by the factor sqrt(1 - zeta^2), and the stretch modes of a damped beam are
+    overdamped and would have no branch; damped frequencies and ratios: :func:`samtb.analysis.frequencies.case_frequencies`
+    with the coupled model).
     """
     if reference not in REFERENCES:
         raise CaseError("reference", reference, f"must be one of {REFERENCES}")
     system: CaseSystem = case_system(case, model)
+    if system.options.retardation_time:
+        system = replace(system, options=replace(system.options, retardation_time=0.0))
     if speeds is None:
         top = max(system.speeds) if max(system.speeds) > 0 else 1.0
         speeds = np.linspace(0.0, top, 51)

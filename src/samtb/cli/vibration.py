@@ -183,6 +183,9 @@ def register(main: click.Group) -> None:
         if not quiet:
             click.echo(f"case            {case.name}  ({model}, {c.theory}; {len(c.speeds)} speeds, {count} branches)")
             click.echo(f"tracking        worst shape continuity (MAC) {c.continuity.min():.3f}")
+            if case.damping is not None and case.damping.retardation_time > 0:
+                click.echo(f"damping         {case.damping.describe()}: left out, undamped branches "
+                           "(damped frequencies and ratios: samtb frequencies --model coupled)")
             for e in c.veerings:
                 click.echo(f"veering         modes {e.i + 1} and {e.j + 1} near speed {e.speed:.6g} "
                            f"(frequency {e.frequency:.6g}, gap {e.gap:.4g})")
