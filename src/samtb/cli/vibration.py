@@ -133,6 +133,13 @@ def register(main: click.Group) -> None:
                        + "".join(f"mode {k + 1}{unit}".rjust(18) for k in range(table.count)))
             for s, f in zip(table.speeds, table.frequencies):
                 click.echo(f"{s:<14.6g}" + "".join(f"{v:18.8g}" for v in f))
+            if table.damping_ratios is not None:
+                click.echo(f"damping {case.damping.describe()}: damped frequencies above; damping ratios")
+                for s, z in zip(table.speeds, table.damping_ratios):
+                    click.echo(f"{s:<14.6g}" + "".join(f"{v:18.8g}" for v in z))
+            elif case.damping is not None and case.damping.retardation_time > 0:
+                click.echo(f"damping {case.damping.describe()}: not in the {model} problem "
+                           "(damped frequencies and ratios: --model coupled)")
             click.echo(f"wrote  {output}")
 
     @main.command()
@@ -177,6 +184,9 @@ def register(main: click.Group) -> None:
         if not quiet:
             click.echo(f"case            {case.name}  ({model}, {c.theory}; {len(c.speeds)} speeds, {count} branches)")
             click.echo(f"tracking        worst shape continuity (MAC) {c.continuity.min():.3f}")
+            if case.damping is not None and case.damping.retardation_time > 0:
+                click.echo(f"damping         {case.damping.describe()}: left out, undamped branches "
+                           "(damped frequencies and ratios: samtb frequencies --model coupled)")
             for e in c.veerings:
                 click.echo(f"veering         modes {e.i + 1} and {e.j + 1} near speed {e.speed:.6g} "
                            f"(frequency {e.frequency:.6g}, gap {e.gap:.4g})")
