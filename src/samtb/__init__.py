@@ -27,7 +27,7 @@ from samtb.model.beam import Beam, Hub  # noqa: E402
 from samtb.model.equations import Model, ModelOptions, build_model  # noqa: E402
 from samtb.model.materials import FunctionMaterial, Homogeneous, Polynomial, PowerLaw  # noqa: E402
 from samtb.model.motion import CallableMotion, ConstantSpeed, FreeHub, SpinUp, TabulatedMotion  # noqa: E402
-from samtb.model.sections import FunctionSection, TaperedSection  # noqa: E402
+from samtb.model.sections import FunctionSection, TabulatedSection, TaperedSection  # noqa: E402
 from samtb.solve.integrate import Tolerances, simulate_model, steady_state  # noqa: E402
 from samtb.solve.results import SimulationResult  # noqa: E402
 
@@ -35,5 +35,5 @@ __all__ = [
     "Beam", "Hub", "Case", "CaseError", "case_from_dict", "load_case", "model_of", "simulate",
     "SimulationError", "Tolerances", "simulate_model", "steady_state", "FunctionMaterial", "Homogeneous",
     "Polynomial", "PowerLaw", "Model", "ModelOptions", "build_model", "CallableMotion", "ConstantSpeed",
-    "FreeHub", "SpinUp", "TabulatedMotion", "SimulationResult", "FunctionSection", "TaperedSection",
+    "FreeHub", "SpinUp", "TabulatedMotion", "SimulationResult", "FunctionSection", "TabulatedSection", "TaperedSection",
 ]

@@ -191,6 +191,10 @@ def bending_problem_from_model(model: Model, plane: str = "chordwise") -> Bendin
     opts = model.options
     if opts.theory not in BENDING_THEORIES:
         raise CaseError("theory", opts.theory, f"the bending problems need one of {BENDING_THEORIES}")
+    plane_beam = model.beam.in_plane(plane)
+    if plane_beam is not model.beam:
+        # a table with its own flapwise_bending_stiffness: the same discretisation with that stiffness
+        model = build_model(plane_beam, model.hub, opts)
     quad = model.quadrature
     xi, wq, cum = quad.xi, quad.weights, quad.cumulative
     beam, hub = model.beam, model.hub

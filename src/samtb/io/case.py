@@ -12,6 +12,8 @@ Schema (SI units; see README and ``examples/``)::
 
     [hub]        radius, moment_of_inertia
     [beam]       length, area, second_moment, depth_ratio, width_ratio, shear_factor
+                 | properties = "FILE.csv" (a property table; replaces the section keys
+                   and [material]), length, axial_stiffness_ratio
     [material]   density, youngs_modulus, poisson_ratio[, shear_modulus]
                  | kind = "power-law", index, root = {...}, tip = {...}
                  | kind = "polynomial", density, youngs_modulus, density_coefficients,
@@ -28,7 +30,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
@@ -43,6 +45,7 @@ from samtb.model.equations import THEORIES, ModelOptions
 from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
+from samtb.io.properties import read_properties
 
 __all__ = ["CaseError", "MISSING", "Case", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
 
@@ -63,12 +66,20 @@ class HubIn(_Strict):
 
 
 class BeamIn(_Strict):
-    length: Positive
-    area: Positive
-    second_moment: Positive
+    length: Optional[Positive] = None          # required unless ``properties`` gives it
+    area: Optional[Positive] = None
+    second_moment: Optional[Positive] = None
     depth_ratio: Positive = 1.0
     width_ratio: Positive = 1.0
     shear_factor: Positive = 5.0 / 6.0
+    properties: Optional[str] = None
+    axial_stiffness_ratio: Optional[Positive] = None
+
+
+#: The [beam] keys a property table replaces (with the whole [material] table).
+_SECTION_KEYS = ("area", "second_moment", "depth_ratio", "width_ratio", "shear_factor")
+#: Modes per field of a tabulated case whose [model] gives none (docs/case-files.md, tests/io/test_case_tabulated.py).
+TABULATED_DEFAULT_MODES = 12
 
 
 class PhaseIn(_Strict):
@@ -299,8 +310,51 @@ def _motion(table: dict):
         raise CaseError("motion.torque.time", torque.time, str(exc)) from None
 
 
-def case_from_dict(data: dict, name: str = "case") -> Case:
-    """Validate a case given as nested dictionaries (the parsed TOML)."""
+def _tabulated_beam(beam_in: BeamIn, data: dict, base_dir) -> Beam:
+    """The beam of ``[beam] properties = "FILE.csv"`` (the path relative to ``base_dir``)."""
+    given = [f"beam.{k}" for k in _SECTION_KEYS if k in beam_in.model_fields_set]
+    if "material" in data:
+        given.append("[material]")
+    if given:
+        raise CaseError("beam.properties", beam_in.properties,
+                        f"a property table replaces {', '.join(given)}: give one or the other")
+    path = Path(beam_in.properties)
+    if not path.is_absolute():
+        path = Path(base_dir if base_dir is not None else Path.cwd()) / path
+    kw = {} if beam_in.axial_stiffness_ratio is None else {"axial_stiffness_ratio": beam_in.axial_stiffness_ratio}
+    section = read_properties(path, "beam.properties", **kw)
+    if beam_in.axial_stiffness_ratio is not None and section.axial_stiffness is not None:
+        raise CaseError("beam.axial_stiffness_ratio", beam_in.axial_stiffness_ratio,
+                        f"{path.name} has an axial_stiffness column: the ratio would not be used")
+    if beam_in.length is not None and abs(beam_in.length - section.length) > 1e-9 * section.length:
+        raise CaseError("beam.length", beam_in.length,
+                        f"must equal the last span of {path.name} ({section.length!r} m), or be left out")
+    return Beam(section.length, section)
+
+
+def _tabulated_options(model_in: "ModelIn", options: ModelOptions, beam: Beam) -> ModelOptions:
+    """The [model] defaults a table changes: Euler–Bernoulli without shear_stiffness, more modes."""
+    given = model_in.model_fields_set
+    section = beam.section
+    if "modes" not in given:
+        options = replace(options, modes=TABULATED_DEFAULT_MODES)
+    if section.shear_stiffness is None:
+        if "theory" not in given:
+            options = replace(options, theory="euler-bernoulli")
+        elif options.theory == "timoshenko":
+            raise CaseError("model.theory", options.theory, "the property table has no shear_stiffness column: "
+                            "add one (kappa G A, N) or use 'euler-bernoulli'")
+    if options.rotary_inertia and section.rotary_inertia is None:
+        raise CaseError("model.rotary_inertia", True, "the property table has no rotary_inertia column (rho I, kg m)")
+    return options
+
+
+def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
+    """Validate a case given as nested dictionaries (the parsed TOML).
+
+    ``base_dir``: the directory that relative file names in the case (``[beam] properties``) are
+    relative to; default the current working directory (:func:`load_case` passes the case file's).
+    """
     if not isinstance(data, dict):
         raise CaseError("", data, "a case must be a table of tables")
     for key in data:
@@ -319,15 +373,25 @@ def case_from_dict(data: dict, name: str = "case") -> Case:
     beam = motion = sim = None
     if "beam" in data or dimensionless is None:
         beam_in = _parse(BeamIn, data.get("beam", {}), "beam")
-        if "material" not in data:
-            raise CaseError("material", _MISSING, "required table is missing")
-        material = _material(data["material"])
-        section = TaperedSection(beam_in.area, beam_in.second_moment, beam_in.depth_ratio, beam_in.width_ratio)
-        beam = Beam(beam_in.length, section, material, beam_in.shear_factor)
-        try:
-            beam.properties(_probe_points())
-        except ValueError as exc:
-            raise CaseError("material", data["material"], str(exc)) from None
+        if beam_in.properties is not None:
+            beam = _tabulated_beam(beam_in, data, base_dir)
+            options = _tabulated_options(model_in, options, beam)
+        else:
+            for key in ("length", "area", "second_moment"):
+                if getattr(beam_in, key) is None:
+                    raise CaseError(f"beam.{key}", _MISSING, "required key is missing")
+            if beam_in.axial_stiffness_ratio is not None:
+                raise CaseError("beam.axial_stiffness_ratio", beam_in.axial_stiffness_ratio,
+                                "only a property table (beam.properties) without axial_stiffness uses it")
+            if "material" not in data:
+                raise CaseError("material", _MISSING, "required table is missing")
+            material = _material(data["material"])
+            section = TaperedSection(beam_in.area, beam_in.second_moment, beam_in.depth_ratio, beam_in.width_ratio)
+            beam = Beam(beam_in.length, section, material, beam_in.shear_factor)
+            try:
+                beam.properties(_probe_points())
+            except ValueError as exc:
+                raise CaseError("material", data["material"], str(exc)) from None
     if "motion" in data:
         motion = _motion(data["motion"])
     if "simulation" in data:
@@ -366,7 +430,7 @@ def read_toml(path) -> dict:
 
 def load_case(path) -> Case:
     """Read and validate the TOML case file at ``path``."""
-    return case_from_dict(read_toml(path), name=Path(path).stem)
+    return case_from_dict(read_toml(path), name=Path(path).stem, base_dir=Path(path).parent)
 
 
 # --------------------------------------------------------------------------- the schema, for the stages after io

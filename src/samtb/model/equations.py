@@ -383,7 +383,12 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear."""
     opts = options
     bases = field_bases(opts.basis, opts.theory, int(opts.modes))
-    quad = gauss_elements(opts.elements, opts.quadrature_points, opts.root_grading)
+    if opts.theory == "timoshenko" and not beam.has_shear_stiffness:
+        raise ValueError("the timoshenko theory needs a shear stiffness: the property table has no shear_stiffness")
+    if opts.rotary_inertia and not beam.has_rotary_inertia:
+        raise ValueError("rotary_inertia needs the property table's rotary_inertia column")
+    # a table's stations become element boundaries: its piecewise-linear properties are integrated exactly
+    quad = gauss_elements(opts.elements, opts.quadrature_points, opts.root_grading, stations=beam.stations)
     length = beam.length
     props = beam.properties(quad.xi)
     wl = quad.weights * length

@@ -72,7 +72,8 @@ def _local_cumulative(nodes: np.ndarray) -> np.ndarray:
     return npleg.legvander(nodes, p) @ integrated
 
 
-def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.0) -> AxialQuadrature:
+def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.0,
+                   stations=None) -> AxialQuadrature:
     """Composite Gauss–Legendre rule with a spectral cumulative-integration operator.
 
     Parameters
@@ -86,6 +87,12 @@ def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.
         Ratio of the last element's length to the first's (geometric grading);
         values > 1 cluster elements at the root, where centrifugal tension
         makes a boundary layer of width ~ sqrt(EI/N) at high spin.
+    stations : array of float in [0, 1], optional
+        Points where the integrands have kinks or steps (the stations of a property table,
+        :attr:`samtb.model.beam.Beam.stations`). They are added to the element boundaries, so
+        every element lies inside one station interval, where a piecewise-linear property is
+        one polynomial and each element's Gauss rule integrates it exactly. Without stations
+        the rule is the one above, unchanged.
     """
     if elements < 1 or points < 2:
         raise ValueError("gauss_elements needs elements >= 1 and points >= 2")
@@ -99,6 +106,10 @@ def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.
         lengths /= lengths.sum()
     breaks = np.concatenate([[0.0], np.cumsum(lengths)])
     breaks[-1] = 1.0
+    if stations is not None:
+        breaks = _merge_breaks(breaks, np.asarray(stations, float))
+        lengths = np.diff(breaks)
+        elements = lengths.size
 
     t, wt = npleg.leggauss(points)
     q_local = _local_cumulative(t)
@@ -117,6 +128,19 @@ def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.
     for arr in (xi, w, cum, breaks):
         arr.setflags(write=False)
     return AxialQuadrature(xi=xi, weights=w, cumulative=cum, breaks=breaks)
+
+
+def _merge_breaks(breaks: np.ndarray, stations: np.ndarray) -> np.ndarray:
+    """The union of element ``breaks`` and ``stations`` in [0, 1]; a station within 1e-12 of a break is that break."""
+    if np.any(~np.isfinite(stations)) or np.any(stations < 0.0) or np.any(stations > 1.0):
+        raise ValueError("quadrature stations must lie in [0, 1]")
+    merged = np.unique(np.concatenate([breaks, stations]))
+    keep = np.concatenate([[True], np.diff(merged) > 1e-12])
+    merged = merged[keep]
+    merged[0], merged[-1] = 0.0, 1.0
+    if merged.size >= 2 and merged[-1] - merged[-2] <= 1e-12:   # a station just short of the tip
+        merged = np.delete(merged, -2)
+    return merged
 
 
 @dataclass(frozen=True)
