@@ -60,6 +60,8 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
         s = result.stats
         o = case.options
         click.echo(f"case            {case.name}  ({o.theory}, {o.modes} modes/field, {o.basis} basis)")
+        if case.beam.tabulated:
+            click.echo(f"properties      {tabulated_summary(case)}")
         click.echo(f"solver          {s.method}: {s.steps} steps, {s.rhs_evaluations} RHS and "
                    f"{s.jacobian_evaluations} Jacobian evaluations, {s.wall_time:.2f} s")
         click.echo(f"max |v_tip|     {abs(result.v_tip[i]):.6g} m at t = {result.t[i]:.4g} s (v_tip = {result.v_tip[i]:.6g} m)")
@@ -67,3 +69,18 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
                    f"theta_dot = {result.theta_dot[-1]:.6g} rad/s")
         click.echo(f"max |torque|    {abs(result.torque).max():.6g} N m")
         click.echo(f"wrote           {output}" + ("" if no_plot else f", {plot_path}"))
+
+
+def tabulated_summary(case) -> str:
+    """One line on a property table: its file, its stations, and the defaults it made the case take."""
+    import numpy as np
+
+    sec = case.beam.section
+    notes = []
+    if sec.axial_stiffness is None:
+        notes.append(f"no axial_stiffness: EA = {sec.axial_stiffness_ratio:g} EI/l^2 (beam.axial_stiffness_ratio)")
+    if sec.shear_stiffness is None:
+        notes.append("no shear_stiffness: Euler-Bernoulli bending")
+    return (f"{case.data['beam']['properties']} ({np.unique(sec.span).size} stations"
+            + "".join(f"; {n}" for n in notes) + ")")
+
