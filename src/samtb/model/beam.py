@@ -55,7 +55,7 @@ class Beam:
 
     With a :class:`~samtb.model.sections.TabulatedSection` the section carries the distributed
     properties themselves: ``material`` must be None, ``shear_factor`` is not used (the table gives
-    :math:`\\kappa G A`) and ``length`` must equal the table's last span (docs/model.md §9).
+    :math:`\\kappa G A`) and ``length`` must equal the table's last span (docs/model.md §4.1).
     """
 
     length: float

@@ -106,7 +106,7 @@ class TabulatedSection:
 
     Between stations every property is linear in :math:`s`; the axial quadrature puts element
     boundaries on the stations (:attr:`stations`), so the energy integrals are exact
-    (docs/model.md §"Tabulated properties").
+    (docs/model.md §4.1).
     """
 
     span: tuple
