@@ -205,3 +205,13 @@ def test_bad_tables_name_station_and_column(kw, station, column):
     with pytest.raises(StationError) as info:
         TabulatedSection(**kw)
     assert (info.value.station, info.value.column) == (station, column)
+
+
+def test_exudyn_crosscheck_refuses_a_table_without_shear():
+    """Exudyn's beam is shear-deformable: an Euler–Bernoulli table has no counterpart there (a CaseError, not 0 GA)."""
+    from samtb import CaseError, Hub
+    from samtb.analysis.crosscheck import exudyn_history
+
+    beam = Beam(1.0, TabulatedSection([0.0, 1.0], [1.0, 1.0], [1.0, 1.0]))
+    with pytest.raises(CaseError, match="shear_stiffness"):
+        exudyn_history(beam, Hub(), SpinUp(1.0, 1.0), 0.1, 0.01)

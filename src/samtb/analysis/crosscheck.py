@@ -103,6 +103,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from samtb.common.errors import CaseError
 from samtb.model.beam import Beam, Hub
 from samtb.solve.integrate import SimulationError
 from samtb.model.motion import FreeHub
@@ -220,6 +221,10 @@ def exudyn_history(
     Raises :class:`ImportError` (with an install hint) when exudyn is missing
     and :class:`samtb.SimulationError` when the integrator fails.
     """
+    if not beam.has_shear_stiffness or (rotary_inertia and not beam.has_rotary_inertia):
+        # Exudyn's beam is shear-deformable with rotary inertia: a table without them has no counterpart
+        raise CaseError("beam.properties", "(table)", "the Exudyn cross-check needs the shear_stiffness and "
+                        "rotary_inertia columns")
     exu, items = _import_exudyn()
     if int(elements) != elements or elements < 1:
         raise ValueError(f"elements must be an integer >= 1, got {elements!r}")
