@@ -18,6 +18,7 @@ Schema (SI units; see README and ``examples/``)::
                    modulus_coefficients, poisson_ratio
     [model]      theory, modes, basis, rotary_inertia, elements, points, root_grading
     [motion]     kind = "spin-up" (omega, ramp_time) | "constant" (omega)
+                 | "slew" (angle, slew_time, start_time, profile, accel_fraction)
                  | "table" (time, angle) | "free" (torque, initial_speed, initial_angle)
     [simulation] duration, output_step, rtol, atol_slope, atol_strain, method, engine, max_step
     [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
@@ -40,7 +41,7 @@ from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
 from samtb.model.bases import BASES
 from samtb.model.equations import THEORIES, ModelOptions
-from samtb.model.motion import ConstantSpeed, FreeHub, SpinUp, TabulatedMotion
+from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
 
@@ -121,6 +122,15 @@ class ConstantIn(_Strict):
     start: Literal["steady", "rest"] = "steady"
 
 
+class SlewIn(_Strict):
+    kind: Literal["slew"]
+    angle: float
+    slew_time: Positive
+    start_time: NonNegative = 0.0
+    profile: Literal[tuple(SLEW_PROFILES)] = "cycloidal"
+    accel_fraction: Annotated[float, Field(gt=0, le=0.5)] = 1.0 / 3.0
+
+
 class TableIn(_Strict):
     kind: Literal["table"]
     time: list[float]
@@ -174,7 +184,7 @@ class VibrationIn(_Strict):
     speeds: list[Annotated[float, Field(ge=0)]] = [0.0]
 
 
-_MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "table": TableIn, "free": FreeIn}
+_MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
 _TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration")
 
@@ -282,6 +292,11 @@ def _motion(table: dict):
         return SpinUp(m.omega, m.ramp_time)
     if kind == "constant":
         return ConstantSpeed(m.omega, m.angle, m.start == "steady")
+    if kind == "slew":
+        if "accel_fraction" in m.model_fields_set and m.profile != "trapezoidal":
+            raise CaseError("motion.accel_fraction", m.accel_fraction,
+                            f"applies only to profile = \"trapezoidal\" (profile is {m.profile!r})")
+        return Slew(m.angle, m.slew_time, m.start_time, m.profile, m.accel_fraction)
     if kind == "table":
         try:
             return TabulatedMotion(tuple(m.time), tuple(m.angle))

@@ -14,6 +14,20 @@ The spin-up law of paper eq. 23 (Kane, Ryan & Banerjee 1987):
 
 so :math:`\theta = \frac{\omega_0 t^2}{2T} + \frac{\omega_0 T}{4\pi^2}(\cos\frac{2\pi t}{T} - 1)`
 and :math:`\ddot\theta = \frac{\omega_0}{T}(1 - \cos\frac{2\pi t}{T})` on the ramp.
+
+A rest-to-rest slew (:class:`Slew`) turns the hub by :math:`\Delta` in :math:`T_s` from
+:math:`t_0`; with :math:`\tau = (t - t_0)/T_s` clipped to [0, 1], the cycloidal profile is
+
+.. math::
+
+    \theta = \Delta\Big(\tau - \frac{\sin 2\pi\tau}{2\pi}\Big), \quad
+    \dot\theta = \frac{\Delta}{T_s}(1 - \cos 2\pi\tau), \quad
+    \ddot\theta = \frac{2\pi\Delta}{T_s^2}\sin 2\pi\tau
+
+(θ̇ and θ̈ continuous and zero at both ends, peak speed :math:`2\Delta/T_s`); the trapezoidal
+profile accelerates at a constant rate over the fraction :math:`f` of :math:`T_s`, coasts, and
+decelerates over the last :math:`f` (peak speed :math:`\Delta/((1 - f)T_s)`); bang-bang is
+:math:`f = 1/2`. Those two have θ̈ jumps (docs/model.md §5).
 """
 
 from __future__ import annotations
@@ -25,7 +39,12 @@ from typing import Callable, Union
 import numpy as np
 
 __all__ = ["SpinUp", "ConstantSpeed", "CallableMotion", "TabulatedMotion", "FreeHub", "Motion", "Prescribed",
-           "spin_up_law", "constant_speed_law", "sine_pulse_law"]
+           "spin_up_law", "constant_speed_law", "sine_pulse_law", "Slew", "slew_law", "SLEW_PROFILES"]
+
+#: Codes of the slew profiles (plain ints: the compiled kernel takes them as a law parameter).
+CYCLOIDAL, BANG_BANG, TRAPEZOIDAL = 0, 1, 2
+#: Slew profile names, as the case file spells them, and their codes.
+SLEW_PROFILES = {"cycloidal": CYCLOIDAL, "bang-bang": BANG_BANG, "trapezoidal": TRAPEZOIDAL}
 
 
 # The closed-form laws as scalar functions of plain floats and ``math`` only: the motion objects
@@ -53,6 +72,36 @@ def sine_pulse_law(amplitude: float, duration: float, t: float) -> float:
         s = math.sin(math.pi * t / duration)
         return amplitude * s * s
     return 0.0
+
+
+def slew_law(angle: float, slew_time: float, start_time: float, profile: int, accel_fraction: float, t: float):
+    """(theta, theta_dot, theta_ddot) of a rest-to-rest slew by ``angle`` (see the module docstring).
+
+    ``profile``: ``CYCLOIDAL``, ``BANG_BANG`` or ``TRAPEZOIDAL`` (``accel_fraction`` f of the slew
+    time accelerating, as much decelerating; bang-bang is f = 1/2, whatever ``accel_fraction`` says).
+    Before ``start_time`` the hub rests at 0, after the slew at ``angle``.
+    """
+    d, ts = angle, slew_time
+    tau = (t - start_time) / ts
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau >= 1.0:
+        return d, 0.0, 0.0
+    if profile == CYCLOIDAL:
+        c = 2.0 * math.pi * tau
+        return (d * (tau - math.sin(c) / (2.0 * math.pi)), d / ts * (1.0 - math.cos(c)),
+                2.0 * math.pi * d / (ts * ts) * math.sin(c))
+    f = 0.5 if profile == BANG_BANG else accel_fraction
+    speed = d / ((1.0 - f) * ts)          # coasting speed: the area under the speed trapezoid is d
+    acc = speed / (f * ts)
+    if tau < f:
+        s = tau * ts
+        return 0.5 * acc * s * s, acc * s, acc
+    if tau <= 1.0 - f:
+        s = f * ts
+        return 0.5 * acc * s * s + speed * (tau - f) * ts, speed, 0.0
+    s = (1.0 - tau) * ts
+    return d - 0.5 * acc * s * s, acc * s, -acc
 
 
 @dataclass(frozen=True)
@@ -88,6 +137,67 @@ class ConstantSpeed:
 
     def __call__(self, t: float):
         return constant_speed_law(self.omega, self.angle, t)
+
+
+@dataclass(frozen=True)
+class Slew:
+    """Rest-to-rest slew by ``angle`` [rad] in ``slew_time`` [s] from ``start_time`` [s] (module docstring).
+
+    ``profile``: ``"cycloidal"`` (θ̈ continuous), ``"bang-bang"`` (±constant acceleration halves) or
+    ``"trapezoidal"`` (accelerate over ``accel_fraction`` of the slew time, coast, decelerate).
+    The last two make θ̈ jump at the switching times: :attr:`breakpoints` lists them and
+    :attr:`max_step` bounds the integrator's step so that no phase of the profile is stepped over.
+    """
+
+    angle: float
+    slew_time: float
+    start_time: float = 0.0
+    profile: str = "cycloidal"
+    accel_fraction: float = 1.0 / 3.0
+
+    def __post_init__(self):
+        if not math.isfinite(self.angle):
+            raise ValueError(f"angle must be finite, got {self.angle!r}")
+        if not math.isfinite(self.slew_time) or self.slew_time <= 0:
+            raise ValueError(f"slew_time must be a finite number > 0, got {self.slew_time!r}")
+        if not math.isfinite(self.start_time) or self.start_time < 0:
+            raise ValueError(f"start_time must be a finite number >= 0, got {self.start_time!r}")
+        if self.profile not in SLEW_PROFILES:
+            raise ValueError(f"profile must be one of {tuple(SLEW_PROFILES)}, got {self.profile!r}")
+        if not 0.0 < self.accel_fraction <= 0.5:
+            raise ValueError(f"accel_fraction must be in (0, 0.5], got {self.accel_fraction!r}")
+
+    @property
+    def code(self) -> int:
+        """The profile's code for :func:`slew_law`."""
+        return SLEW_PROFILES[self.profile]
+
+    @property
+    def fraction(self) -> float:
+        """The accelerating fraction f of the slew time (1/2 for bang-bang; unused for cycloidal)."""
+        return 0.5 if self.profile == "bang-bang" else float(self.accel_fraction)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times [s] where θ̈ jumps (the start and end of each constant-acceleration phase); none for cycloidal."""
+        if self.profile == "cycloidal":
+            return ()
+        t0, ts, f = self.start_time, self.slew_time, self.fraction
+        return tuple(sorted({t0, t0 + f * ts, t0 + (1.0 - f) * ts, t0 + ts}))
+
+    @property
+    def max_step(self) -> float:
+        """Largest integration step [s]: a quarter of the shortest phase of the profile, so that the
+        integrator's error test sees every phase (an adaptive step grown over the rest before
+        ``start_time`` could otherwise land beyond a whole phase)."""
+        shortest = self.slew_time if self.profile == "cycloidal" else self.fraction * self.slew_time
+        if self.profile == "trapezoidal" and self.fraction < 0.5:
+            shortest = min(shortest, (1.0 - 2.0 * self.fraction) * self.slew_time)
+        return 0.25 * shortest
+
+    def __call__(self, t: float):
+        return slew_law(float(self.angle), float(self.slew_time), float(self.start_time), self.code,
+                        self.fraction, t)
 
 
 @dataclass(frozen=True)
@@ -200,5 +310,5 @@ class _TorqueTable:
         return float(self._f(t))
 
 
-Prescribed = Union[SpinUp, ConstantSpeed, CallableMotion, TabulatedMotion]
+Prescribed = Union[SpinUp, ConstantSpeed, Slew, CallableMotion, TabulatedMotion]
 Motion = Union[Prescribed, FreeHub]

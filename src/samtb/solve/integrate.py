@@ -44,7 +44,7 @@ from scipy.integrate import Radau, BDF
 from samtb.common.errors import SimulationError
 from samtb.solve import kernels, radau
 from samtb.model.equations import Model
-from samtb.model.motion import ConstantSpeed, FreeHub, Motion
+from samtb.model.motion import ConstantSpeed, FreeHub, Motion, Slew
 from samtb.solve.results import SimulationResult, SolverStats
 from samtb.solve.statics import steady_state  # noqa: F401  (re-exported: the initial state of a constant-speed run)
 
@@ -258,6 +258,9 @@ def simulate_model(
     initial_q, initial_q_dot : arrays or None
         Flexible coordinates at t = 0 (default: undeformed, at rest relative to the hub;
         the steady stretched state for a :class:`~samtb.model.motion.ConstantSpeed` motion).
+    max_step : float
+        Largest step [s]; a :class:`~samtb.model.motion.Slew` bounds it further by its own
+        :attr:`~samtb.model.motion.Slew.max_step` (a quarter of the profile's shortest phase).
     max_slope : float
         A run stops with :class:`SimulationError` when the slope angle anywhere
         exceeds this [rad]: the beam has folded over, the model diverged.
@@ -297,6 +300,11 @@ def simulate_model(
                 "the mass matrix of this free-hub system is singular: with hub radius 0, no hub inertia and no "
                 "rotary inertia, the hub angle and the beam's root shear rotation are the same motion; give "
                 "hub.moment_of_inertia > 0, hub.radius > 0 or model.rotary_inertia = true") from None
+    if isinstance(motion, Slew):
+        # a slew starts after a rest over which the adaptive step grows freely, and the bang-bang and
+        # trapezoidal profiles jump in theta_ddot: bound the step by a quarter of the shortest phase
+        # so that the error test samples every phase of the profile (none is stepped over)
+        max_step = min(max_step, motion.max_step)
     atol = _atol_vector(model, motion, duration, tolerances)
     jac_scale = atol / tolerances.rtol
     if method not in _SOLVERS:
@@ -305,7 +313,7 @@ def simulate_model(
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     compiled_ok = method == "Radau" and kernels.HAVE_NUMBA and kernels.supported(motion)
     if engine == "compiled" and not compiled_ok:
-        raise ValueError("engine 'compiled' needs numba, method 'Radau' and a spin-up, constant-speed, "
+        raise ValueError("engine 'compiled' needs numba, method 'Radau' and a spin-up, constant-speed, slew, "
                          "constant-torque or pulse-torque hub; use engine 'auto' or 'scipy'")
     compiled = engine != "scipy" and compiled_ok
     # the kernel record, packed once for the integration (compiled engine) and the derived outputs

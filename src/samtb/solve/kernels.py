@@ -14,12 +14,12 @@ at the output times by the caller.
 
 Hub motions and torques known to the kernel (others use the numpy path for the integration):
 
-* prescribed: spin-up (paper eq. 23) and constant speed;
+* prescribed: spin-up (paper eq. 23), constant speed and the rest-to-rest slew (every profile);
 * free hub: constant torque and the smooth sin^2 pulse.
 
 Their closed forms are the scalar functions of :mod:`samtb.model.motion`
 (:func:`~samtb.model.motion.spin_up_law`, :func:`~samtb.model.motion.constant_speed_law`,
-:func:`~samtb.model.motion.sine_pulse_law`), which the motion objects call and which are
+:func:`~samtb.model.motion.slew_law`, :func:`~samtb.model.motion.sine_pulse_law`), which the motion objects call and which are
 compiled here: one source. numba's on-disk cache checks only the file of the cached function,
 so after editing those laws, touch this file (or clear ``__pycache__``) to recompile the kernels.
 
@@ -36,8 +36,8 @@ from typing import NamedTuple
 import numpy as np
 
 from samtb.model.equations import Model
-from samtb.model.motion import (ConstantSpeed, FreeHub, SpinUp, _Constant, _SinePulse, constant_speed_law,
-                                sine_pulse_law, spin_up_law)
+from samtb.model.motion import (ConstantSpeed, FreeHub, Slew, SpinUp, _Constant, _SinePulse, constant_speed_law,
+                                sine_pulse_law, slew_law, spin_up_law)
 
 try:  # numba is optional: without it samtb keeps its numpy/scipy path
     from numba import njit
@@ -61,14 +61,17 @@ KINEMATICS_CODES = {"exact": EXACT, "hybrid": HYBRID, "linear": LINEAR}
 
 # Codes of the hub laws the kernel evaluates. NO_LAW: a motion only Python evaluates (the scipy
 # engine); the record then serves :func:`outputs`, which takes the hub motion as samples.
-NO_LAW, SPIN_UP, CONSTANT_SPEED, CONSTANT_TORQUE, SINE_PULSE = -1, 0, 1, 2, 3
+NO_LAW, SPIN_UP, CONSTANT_SPEED, CONSTANT_TORQUE, SINE_PULSE, SLEW = -1, 0, 1, 2, 3, 4
 
 
 class HubLaw(NamedTuple):
     """A hub law by code and its parameters (unused ones 0).
 
     ``SPIN_UP``: ``omega`` [rad/s], ``ramp_time`` [s]; ``CONSTANT_SPEED``: ``omega``, ``angle`` [rad];
-    ``CONSTANT_TORQUE``: ``torque`` [N m]; ``SINE_PULSE``: ``torque`` (amplitude), ``pulse_duration`` [s].
+    ``CONSTANT_TORQUE``: ``torque`` [N m]; ``SINE_PULSE``: ``torque`` (amplitude), ``pulse_duration`` [s];
+    ``SLEW``: ``angle`` (the change Δ) [rad], ``slew_time`` [s], ``start_time`` [s], ``profile`` (the code of
+    :data:`samtb.model.motion.SLEW_PROFILES`), ``accel_fraction`` [-] (the accelerating fraction as
+    :func:`~samtb.model.motion.slew_law` takes it: 1/2 for bang-bang).
     """
 
     kind: int
@@ -77,6 +80,10 @@ class HubLaw(NamedTuple):
     angle: float = 0.0
     torque: float = 0.0
     pulse_duration: float = 0.0
+    slew_time: float = 0.0
+    start_time: float = 0.0
+    profile: int = 0
+    accel_fraction: float = 0.0
 
 
 class KernelArgs(NamedTuple):
@@ -127,7 +134,7 @@ def compiled_cache_present() -> bool:
 
 def supported(motion) -> bool:
     """Whether the compiled kernel knows this hub motion."""
-    if isinstance(motion, (SpinUp, ConstantSpeed)):
+    if isinstance(motion, (SpinUp, ConstantSpeed, Slew)):
         return True
     if isinstance(motion, FreeHub):
         return isinstance(motion.torque, (_Constant, _SinePulse))
@@ -140,6 +147,10 @@ def hub_law(motion, *, strict: bool = True) -> HubLaw:
         return HubLaw(SPIN_UP, omega=float(motion.omega), ramp_time=float(motion.ramp_time))
     if isinstance(motion, ConstantSpeed):
         return HubLaw(CONSTANT_SPEED, omega=float(motion.omega), angle=float(motion.angle))
+    if isinstance(motion, Slew):
+        return HubLaw(SLEW, angle=float(motion.angle), slew_time=float(motion.slew_time),
+                      start_time=float(motion.start_time), profile=int(motion.code),
+                      accel_fraction=float(motion.fraction))
     if isinstance(motion, FreeHub) and isinstance(motion.torque, _Constant):
         return HubLaw(CONSTANT_TORQUE, torque=float(motion.torque.value))
     if isinstance(motion, FreeHub) and isinstance(motion.torque, _SinePulse):
@@ -186,6 +197,7 @@ def pack_outputs(model: Model) -> OutputArgs:
 _spin_up = njit(cache=True)(spin_up_law)
 _constant_speed = njit(cache=True)(constant_speed_law)
 _sine_pulse = njit(cache=True)(sine_pulse_law)
+_slew = njit(cache=True)(slew_law)
 
 
 @njit(cache=True)
@@ -193,6 +205,8 @@ def _prescribed(law, t):
     """(theta, theta_dot, theta_ddot) of a prescribed law at ``t``."""
     if law.kind == SPIN_UP:
         return _spin_up(law.omega, law.ramp_time, t)
+    if law.kind == SLEW:
+        return _slew(law.angle, law.slew_time, law.start_time, law.profile, law.accel_fraction, t)
     return _constant_speed(law.omega, law.angle, t)
 
 
