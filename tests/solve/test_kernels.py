@@ -26,19 +26,28 @@ def test_compiled_rhs_equals_numpy(theory, basis, rot, motion):
     different factorizations of the same SPD system (Cholesky in the kernel, LU in numpy), so they
     agree to cond(M)·eps: cond(M) reaches 6e3 with rotary inertia here, hence 1e-10 of the largest entry."""
     model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis, rotary_inertia=rot))
+    _assert_kernel_equals_numpy(model, motion, seed=2)
+
+
+def _assert_kernel_equals_numpy(model, motion, seed):
+    """rhs to 1e-10 of its largest entry at three times of a random state; M and h to 1e-13; returns the state."""
     system = _System(model, motion)
-    rng = np.random.default_rng(2)
-    size = 2 * model.n + (2 if system.free else 0)
+    rng = np.random.default_rng(seed)
+    size = 2 * model.n + (2 if system.free else 0) + (1 if model.options.retardation_time else 0)
     y = 0.05 * rng.standard_normal(size)
     args = kernels.pack(model, motion)
     for t in (0.3, 7.0, 20.0):
         ref = system(t, y)
         got = kernels.rhs(t, y, args)
         assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
-    mass, h = model.mass_and_bias(y[: model.n], y[model.n : 2 * model.n], 1.3)
-    mk, hk = kernels.mass_and_bias(args, y[: model.n].copy(), y[model.n : 2 * model.n].copy(), 1.3)
+        if model.options.retardation_time:
+            assert abs(got[-1] - ref[-1]) <= 1e-12 * abs(ref[-1]) and ref[-1] > 0
+    q, qd = y[: model.n], y[model.n : 2 * model.n]
+    mass, h = model.mass_and_bias(q, qd, 1.3)
+    mk, hk = kernels.mass_and_bias(args, q.copy(), qd.copy(), 1.3)
     assert np.allclose(mk, mass, rtol=1e-13, atol=1e-13 * np.abs(mass).max())
     assert np.allclose(hk, h, rtol=1e-13, atol=1e-13 * np.abs(h).max())
+    return q, qd, h
 
 
 def test_check_flags_divergence_and_unsupported_motions():
@@ -169,24 +178,10 @@ def test_kernel_record_has_one_numba_type():
 def test_compiled_rhs_equals_numpy_with_damping(theory, basis, rot, motion):
     """A damped model (Kelvin–Voigt, eta = 2 ms: docs/model.md §3.7): the kernel's damping force equals the
     numpy source's, M and h to 1e-13 as in test_compiled_rhs_equals_numpy, and the extra state (the
-    dissipated energy, rate eta qdot^T K qdot) to the same 1e-10 as the accelerations."""
+    dissipated energy, rate eta qdot^T K qdot) to 1e-12 of its rate."""
     model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis, rotary_inertia=rot,
                                                           retardation_time=2e-3))
-    system = _System(model, motion)
-    rng = np.random.default_rng(3)
-    size = 2 * model.n + (2 if system.free else 0) + 1
-    y = 0.05 * rng.standard_normal(size)
-    args = kernels.pack(model, motion)
-    for t in (0.3, 7.0, 20.0):
-        ref = system(t, y)
-        got = kernels.rhs(t, y, args)
-        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
-        assert abs(got[-1] - ref[-1]) <= 1e-12 * abs(ref[-1]) and ref[-1] > 0
-    q, qd = y[: model.n], y[model.n : 2 * model.n]
-    mass, h = model.mass_and_bias(q, qd, 1.3)
-    mk, hk = kernels.mass_and_bias(args, q.copy(), qd.copy(), 1.3)
-    assert np.allclose(mk, mass, rtol=1e-13, atol=1e-13 * np.abs(mass).max())
-    assert np.allclose(hk, h, rtol=1e-13, atol=1e-13 * np.abs(h).max())
+    q, qd, h = _assert_kernel_equals_numpy(model, motion, seed=3)
     # and the damping really acts: the bias differs from the undamped model's by eta K qdot
     _, h0 = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis,
                                                           rotary_inertia=rot)).mass_and_bias(q, qd, 1.3)
