@@ -94,11 +94,10 @@ def test_readme_lists_only_existing_commands():
     text = (REPO / "README.md").read_text()
     named = set(re.findall(r"`samtb ([a-z]+)\b", text))
     assert "simulate" in named and "simulate" in main.commands
-    provider = dict(re.findall(r"^\| `samtb ([a-z]+)` \|.*\| `(samtb\.[a-z_]+)` \|$", text, flags=re.M))
+    provider = dict(re.findall(r"^\| `samtb ([a-z]+)` \|.*\| `(samtb\.[a-z_.]+)` \|$", text, flags=re.M))
     for command in sorted(named - {"simulate"}):
         assert command in provider, f"README names `samtb {command}` without saying which module provides it"
-        if importlib.util.find_spec(provider[command]) is None:
-            continue                    # that module is not in this checkout: nothing to check against
+        assert importlib.util.find_spec(provider[command]) is not None, f"README's module {provider[command]} does not exist"
         assert command in main.commands, f"README names `samtb {command}`, which {provider[command]} does not register"
 
 
