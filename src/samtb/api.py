@@ -34,7 +34,8 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
         raise CaseError("simulation", MISSING, "a simulation needs a [simulation] table")
     sim = case.simulation
     kw = dict(tolerances=sim.tolerances, method=sim.method, engine=sim.engine, max_step=sim.max_step, progress=progress,
-              metadata={"case": case.name, **(case.damping.metadata() if case.damping else {})})
+              metadata={"case": case.name, **(case.damping.metadata() if case.damping else {}),
+                        **(_shaper(case.motion).metadata() if _shaper(case.motion) else {})})
     kw.update(overrides)
     try:
         result = simulate_model(model, case.motion, sim.duration, sim.output_step, **kw)
@@ -48,3 +49,8 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
         raise SimulationError(f"simulation stopped at t = {t_bad:.6g} s: the results became non-finite",
                               t_bad, result.head(good))
     return result
+
+
+def _shaper(motion):
+    """The input shaper of a shaped slew, else None."""
+    return getattr(motion, "shaper", None)

@@ -64,6 +64,11 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
             click.echo(f"properties      {tabulated_summary(case)}")
         if case.damping is not None:
             click.echo(f"damping         {case.damping.describe()}")
+        shaper = getattr(case.motion, "shaper", None)
+        if shaper is not None:
+            given = "shaper_frequency" in case.data.get("motion", {})
+            click.echo(f"shaper          {shaper.describe()} ("
+                       + ("given" if given else "first flexible mode of the model at rest") + ")")
         click.echo(f"solver          {s.method}: {s.steps} steps, {s.rhs_evaluations} RHS and "
                    f"{s.jacobian_evaluations} Jacobian evaluations, {s.wall_time:.2f} s")
         click.echo(f"max |v_tip|     {abs(result.v_tip[i]):.6g} m at t = {result.t[i]:.4g} s (v_tip = {result.v_tip[i]:.6g} m)")

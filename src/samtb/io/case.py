@@ -44,6 +44,7 @@ from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
 from samtb.model.bases import BASES
 from samtb.model.equations import THEORIES, ModelOptions
+from samtb.model.shaping import SHAPERS, shaper
 from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
@@ -141,6 +142,9 @@ class SlewIn(_Strict):
     start_time: NonNegative = 0.0
     profile: Literal[tuple(SLEW_PROFILES)] = "cycloidal"
     accel_fraction: Annotated[float, Field(gt=0, le=0.5)] = 1.0 / 3.0
+    shaper: Optional[Literal[tuple(SHAPERS)]] = None
+    shaper_frequency: Optional[Positive] = None
+    shaper_damping: Annotated[float, Field(ge=0, lt=1)] = 0.0
 
 
 class TableIn(_Strict):
@@ -342,6 +346,9 @@ def _motion(table: dict):
         if "accel_fraction" in m.model_fields_set and m.profile != "trapezoidal":
             raise CaseError("motion.accel_fraction", m.accel_fraction,
                             f"applies only to profile = \"trapezoidal\" (profile is {m.profile!r})")
+        for key in ("shaper_frequency", "shaper_damping"):
+            if key in m.model_fields_set and m.shaper is None:
+                raise CaseError(f"motion.{key}", getattr(m, key), "applies only with motion.shaper")
         return Slew(m.angle, m.slew_time, m.start_time, m.profile, m.accel_fraction)
     if kind == "table":
         try:
@@ -448,6 +455,8 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         options = replace(options, retardation_time=damping.retardation_time)
     if "motion" in data:
         motion = _motion(data["motion"])
+        if isinstance(motion, Slew) and data["motion"].get("shaper") is not None:
+            motion = _shaped(motion, data["motion"], beam, hub, options)
     if "simulation" in data:
         s = _parse(SimulationIn, data["simulation"], "simulation")
         if s.output_step > s.duration:
@@ -480,6 +489,25 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
                         "raise [model] modes for more)")
     omega = float(problem.solve(0.0, d.mode).frequencies[d.mode - 1])
     return Damping(2.0 * d.ratio / omega, float(d.ratio), int(d.mode), omega)
+
+
+def _shaped(motion: Slew, table: dict, beam, hub, options: ModelOptions) -> Slew:
+    """The slew with its ``[motion] shaper``: at ``shaper_frequency``, or else at the natural frequency of the
+    case's first flexible mode, the model linearised at rest (hub held, speed 0; docs/model.md §5)."""
+    name, zeta = table["shaper"], float(table.get("shaper_damping", 0.0))
+    omega = table.get("shaper_frequency")
+    if omega is None:
+        if beam is None:
+            raise CaseError("motion.shaper_frequency", _MISSING, "is required without [beam]")
+        from samtb.analysis.coupled import coupled_modes, linearise   # io comes after analysis
+        from samtb.model.equations import build_model
+
+        modes = coupled_modes(linearise(build_model(beam, hub, options), 0.0, reference="undeformed"), 1)
+        omega = float(modes.natural_frequencies[0])
+    try:
+        return replace(motion, shaper=shaper(name, float(omega), zeta))
+    except ValueError as exc:
+        raise CaseError("motion.shaper_damping", zeta, str(exc)) from None
 
 
 def _probe_points():

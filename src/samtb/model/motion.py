@@ -34,12 +34,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Union
+from typing import Callable, Optional, Union
 
 import numpy as np
 
+from samtb.model.shaping import Shaper
+
 __all__ = ["SpinUp", "ConstantSpeed", "CallableMotion", "TabulatedMotion", "FreeHub", "Motion", "Prescribed",
-           "spin_up_law", "constant_speed_law", "sine_pulse_law", "Slew", "slew_law", "SLEW_PROFILES"]
+           "spin_up_law", "constant_speed_law", "sine_pulse_law", "Slew", "slew_law", "shaped_slew_law", "SLEW_PROFILES"]
 
 #: Codes of the slew profiles (plain ints: the compiled kernel takes them as a law parameter).
 CYCLOIDAL, BANG_BANG, TRAPEZOIDAL = 0, 1, 2
@@ -104,6 +106,18 @@ def slew_law(angle: float, slew_time: float, start_time: float, profile: int, ac
     return d - 0.5 * acc * s * s, acc * s, -acc
 
 
+def shaped_slew_law(angle, slew_time, start_time, profile, accel_fraction, amplitudes, times, t):
+    r"""The slew shaped by impulses: :math:`\sum_i A_i\,\theta_{slew}(t - t_i)` and its derivatives
+    (samtb.model.shaping; the compiled kernel sums :func:`slew_law` in the same order)."""
+    th = thd = thdd = 0.0
+    for a, d in zip(amplitudes, times):
+        x, xd, xdd = slew_law(angle, slew_time, start_time + d, profile, accel_fraction, t)
+        th += a * x
+        thd += a * xd
+        thdd += a * xdd
+    return th, thd, thdd
+
+
 @dataclass(frozen=True)
 class SpinUp:
     """Paper eq. 23: smooth spin-up to ``omega`` [rad/s] over ``ramp_time`` [s], constant after."""
@@ -147,6 +161,9 @@ class Slew:
     ``"trapezoidal"`` (accelerate over ``accel_fraction`` of the slew time, coast, decelerate).
     The last two make θ̈ jump at the switching times: :attr:`breakpoints` lists them and
     :attr:`max_step` bounds the integrator's step so that no phase of the profile is stepped over.
+    ``shaper`` (a :class:`~samtb.model.shaping.Shaper`, default none): the profile convolved with its
+    impulses, Σ A_i θ(t − t_i) (:func:`shaped_slew_law`): it still ends at rest at
+    ``angle``, :attr:`duration` after ``start_time``.
     """
 
     angle: float
@@ -154,6 +171,7 @@ class Slew:
     start_time: float = 0.0
     profile: str = "cycloidal"
     accel_fraction: float = 1.0 / 3.0
+    shaper: Optional[Shaper] = None
 
     def __post_init__(self):
         if not math.isfinite(self.angle):
@@ -166,6 +184,8 @@ class Slew:
             raise ValueError(f"profile must be one of {tuple(SLEW_PROFILES)}, got {self.profile!r}")
         if not 0.0 < self.accel_fraction <= 0.5:
             raise ValueError(f"accel_fraction must be in (0, 0.5], got {self.accel_fraction!r}")
+        if self.shaper is not None and not isinstance(self.shaper, Shaper):
+            raise ValueError(f"shaper must be a samtb.model.shaping.Shaper or None, got {self.shaper!r}")
 
     @property
     def code(self) -> int:
@@ -183,7 +203,13 @@ class Slew:
         if self.profile == "cycloidal":
             return ()
         t0, ts, f = self.start_time, self.slew_time, self.fraction
-        return tuple(sorted({t0, t0 + f * ts, t0 + (1.0 - f) * ts, t0 + ts}))
+        shifts = (0.0,) if self.shaper is None else self.shaper.times
+        return tuple(sorted({t0 + d + x for d in shifts for x in (0.0, f * ts, (1.0 - f) * ts, ts)}))
+
+    @property
+    def duration(self) -> float:
+        """Time [s] from ``start_time`` until the hub is at rest at ``angle``: Ts, plus the shaper's last impulse."""
+        return self.slew_time + (0.0 if self.shaper is None else self.shaper.duration)
 
     @property
     def max_step(self) -> float:
@@ -196,8 +222,11 @@ class Slew:
         return 0.25 * shortest
 
     def __call__(self, t: float):
-        return slew_law(float(self.angle), float(self.slew_time), float(self.start_time), self.code,
-                        self.fraction, t)
+        if self.shaper is None:
+            return slew_law(float(self.angle), float(self.slew_time), float(self.start_time), self.code,
+                            self.fraction, t)
+        return shaped_slew_law(float(self.angle), float(self.slew_time), float(self.start_time), self.code,
+                               self.fraction, self.shaper.amplitudes, self.shaper.times, t)
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ import numpy as np
 from samtb.model.equations import Model
 from samtb.model.motion import (ConstantSpeed, FreeHub, Slew, SpinUp, _Constant, _SinePulse, constant_speed_law,
                                 sine_pulse_law, slew_law, spin_up_law)
+from samtb.model.shaping import MAX_IMPULSES
 
 try:  # numba is optional: without it samtb keeps its numpy/scipy path
     from numba import njit
@@ -72,7 +73,9 @@ class HubLaw(NamedTuple):
     ``CONSTANT_TORQUE``: ``torque`` [N m]; ``SINE_PULSE``: ``torque`` (amplitude), ``pulse_duration`` [s];
     ``SLEW``: ``angle`` (the change Δ) [rad], ``slew_time`` [s], ``start_time`` [s], ``profile`` (the code of
     :data:`samtb.model.motion.SLEW_PROFILES`), ``accel_fraction`` [-] (the accelerating fraction as
-    :func:`~samtb.model.motion.slew_law` takes it: 1/2 for bang-bang).
+    :func:`~samtb.model.motion.slew_law` takes it: 1/2 for bang-bang); a shaped slew adds ``impulses``
+    (the shaper's impulse count, 0 unshaped), ``amplitudes`` and ``shifts`` [s] (the shaper's impulses, padded
+    with zeros to :data:`samtb.model.shaping.MAX_IMPULSES`: a fixed-size tuple keeps one numba type).
     """
 
     kind: int
@@ -85,6 +88,9 @@ class HubLaw(NamedTuple):
     start_time: float = 0.0
     profile: int = 0
     accel_fraction: float = 0.0
+    impulses: int = 0
+    amplitudes: tuple = (0.0,) * MAX_IMPULSES
+    shifts: tuple = (0.0,) * MAX_IMPULSES
 
 
 class KernelArgs(NamedTuple):
@@ -150,9 +156,15 @@ def hub_law(motion, *, strict: bool = True) -> HubLaw:
     if isinstance(motion, ConstantSpeed):
         return HubLaw(CONSTANT_SPEED, omega=float(motion.omega), angle=float(motion.angle))
     if isinstance(motion, Slew):
+        shaping = {}
+        if motion.shaper is not None:
+            pad = (0.0,) * (MAX_IMPULSES - len(motion.shaper.amplitudes))
+            shaping = dict(impulses=len(motion.shaper.amplitudes),
+                           amplitudes=tuple(float(a) for a in motion.shaper.amplitudes) + pad,
+                           shifts=tuple(float(d) for d in motion.shaper.times) + pad)
         return HubLaw(SLEW, angle=float(motion.angle), slew_time=float(motion.slew_time),
                       start_time=float(motion.start_time), profile=int(motion.code),
-                      accel_fraction=float(motion.fraction))
+                      accel_fraction=float(motion.fraction), **shaping)
     if isinstance(motion, FreeHub) and isinstance(motion.torque, _Constant):
         return HubLaw(CONSTANT_TORQUE, torque=float(motion.torque.value))
     if isinstance(motion, FreeHub) and isinstance(motion.torque, _SinePulse):
@@ -204,10 +216,25 @@ _slew = njit(cache=True)(slew_law)
 
 
 @njit(cache=True)
+def _shaped_slew(law, t):
+    """samtb.model.motion.shaped_slew_law compiled: the same sum, in the same order (bit for bit)."""
+    th = thd = thdd = 0.0
+    for i in range(law.impulses):
+        x, xd, xdd = _slew(law.angle, law.slew_time, law.start_time + law.shifts[i], law.profile,
+                           law.accel_fraction, t)
+        th += law.amplitudes[i] * x
+        thd += law.amplitudes[i] * xd
+        thdd += law.amplitudes[i] * xdd
+    return th, thd, thdd
+
+
+@njit(cache=True)
 def _prescribed(law, t):
     """(theta, theta_dot, theta_ddot) of a prescribed law at ``t``."""
     if law.kind == SPIN_UP:
         return _spin_up(law.omega, law.ramp_time, t)
+    if law.kind == SLEW and law.impulses > 0:
+        return _shaped_slew(law, t)
     if law.kind == SLEW:
         return _slew(law.angle, law.slew_time, law.start_time, law.profile, law.accel_fraction, t)
     return _constant_speed(law.omega, law.angle, t)
