@@ -81,16 +81,25 @@ def csv_cell(value: Any) -> str:
     return str(value)
 
 
-def write_csv(path, columns: Sequence[str], rows: Iterable[Sequence[Any]], *, fsync: bool = False) -> Path:
+def write_csv(path, columns: Sequence[str], rows: Iterable[Sequence[Any]], *, fsync: bool = False,
+              comments: Sequence[str] = ()) -> Path:
     """Write a header of ``columns`` and one line per row of ``rows`` to ``path``, atomically.
 
     ``rows`` may be any iterable of sequences (a 2-D array included); each cell goes through
-    :func:`csv_cell`, text is quoted as the :mod:`csv` module does.
+    :func:`csv_cell`, text is quoted as the :mod:`csv` module does. ``comments`` are written
+    first, each as a line ``# text`` (attribution, provenance; the property-table reader
+    :mod:`samtb.io.properties` skips them); by default there are none.
     """
     columns = list(columns)
+    comments = list(comments)
+    for c in comments:
+        if "\n" in c or "\r" in c:
+            raise ValueError(f"a CSV comment must be one line, got {c!r} ({path})")
 
     def write(tmp):
         with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            for c in comments:
+                fh.write(f"# {c}\n" if c else "#\n")
             out = csv.writer(fh, lineterminator="\n")
             out.writerow(columns)
             for row in rows:
