@@ -47,7 +47,7 @@ def test_example_simulates(path):
     sim = data["simulation"]
     sim["duration"] = min(sim["duration"], SHORT)
     sim["output_step"] = min(sim["output_step"], sim["duration"])
-    case = samtb.case_from_dict(data, name=path.stem)
+    case = samtb.case_from_dict(data, name=path.stem, base_dir=path.parent)   # a property table is beside it
     result = samtb.simulate(case)
     assert result.t[0] == 0.0 and result.t[-1] == pytest.approx(sim["duration"])
     assert result.finite_length() == result.t.size
