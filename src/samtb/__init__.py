@@ -20,7 +20,8 @@ A module imports only from its own stage and the stages listed above it.
 __version__ = "0.1.0"
 
 from samtb import _compat  # noqa: E402,F401  (old flat module names, deprecated)
-from samtb.api import model_of, simulate  # noqa: E402
+from samtb.api import linearise, model_of, simulate  # noqa: E402
+from samtb.analysis.statespace import StateSpaceModel  # noqa: E402
 from samtb.common.errors import CaseError, SimulationError  # noqa: E402
 from samtb.io.case import Case, case_from_dict, load_case  # noqa: E402
 from samtb.model.beam import Beam, Hub  # noqa: E402
@@ -32,7 +33,8 @@ from samtb.solve.integrate import Tolerances, simulate_model, steady_state  # no
 from samtb.solve.results import SimulationResult  # noqa: E402
 
 __all__ = [
-    "Beam", "Hub", "Case", "CaseError", "case_from_dict", "load_case", "model_of", "simulate",
+    "Beam", "Hub", "Case", "CaseError", "case_from_dict", "load_case", "model_of", "simulate", "linearise",
+    "StateSpaceModel",
     "SimulationError", "Tolerances", "simulate_model", "steady_state", "FunctionMaterial", "Homogeneous",
     "Polynomial", "PowerLaw", "Model", "ModelOptions", "build_model", "CallableMotion", "ConstantSpeed",
     "FreeHub", "SpinUp", "TabulatedMotion", "SimulationResult", "FunctionSection", "TabulatedSection", "TaperedSection",

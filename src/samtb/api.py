@@ -7,7 +7,7 @@ from samtb.solve.integrate import SimulationError, simulate_model
 from samtb.model.equations import Model, build_model
 from samtb.solve.results import SimulationResult
 
-__all__ = ["model_of", "simulate"]
+__all__ = ["model_of", "simulate", "linearise"]
 
 
 def model_of(case: Case) -> Model:
@@ -54,3 +54,21 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
 def _shaper(motion):
     """The input shaper of a shaped slew, else None."""
     return getattr(motion, "shaper", None)
+
+
+def linearise(case: Case, *, about: str | None = None, speed: float | None = None, modes: int | None = None,
+              tip_force: bool = False):
+    """The linear state-space model of ``case``'s beam on a FREE hub (``hub.moment_of_inertia``), for control design.
+
+    ``about`` "rest" (q = 0, theta_dot = 0) or "steady" (the steady stretched state at ``speed`` [rad/s]);
+    default: "steady" when a ``speed`` is given, else "rest". ``modes``: keep the rigid-body mode and
+    the K lowest flexible modes (None: every coordinate). ``tip_force`` adds a tip force normal to the
+    beam [N] as a second input. Returns a :class:`samtb.analysis.statespace.StateSpaceModel`
+    (states, inputs, outputs and the derivation: that module's docstring; docs/control-linear.md).
+    Errors name the argument (``about``, ``speed``, ``modes``).
+    """
+    from samtb.analysis.statespace import state_space
+
+    if about is None:
+        about = "steady" if speed is not None else "rest"
+    return state_space(model_of(case), about=about, speed=speed, modes=modes, tip_force=tip_force, name=case.name)
