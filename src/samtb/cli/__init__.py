@@ -21,8 +21,8 @@ def main():
 
 
 
-from samtb.cli import animate, crosscheck, reproduce, simulate, sweep, vibration  # noqa: E402  (after main)
+from samtb.cli import animate, crosscheck, reproduce, simulate, statespace, sweep, vibration  # noqa: E402  (after main)
 
 main.add_command(simulate.simulate)
-for _module in (vibration, sweep, reproduce, crosscheck, animate):
+for _module in (vibration, sweep, reproduce, crosscheck, animate, statespace):
     _module.register(main)

@@ -7,7 +7,7 @@ from pathlib import Path
 from samtb.common.files import atomic_write
 from samtb.solve.results import SimulationResult
 
-__all__ = ["plot_tip", "plot_campbell", "figure", "save_figure"]
+__all__ = ["plot_tip", "plot_campbell", "plot_bode", "figure", "save_figure"]
 
 
 def figure(*args, **kwargs):
@@ -78,4 +78,25 @@ def plot_campbell(c, path, title: str | None = None) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(title or f"{c.name}: Campbell diagram ({c.model}, {c.theory}); shaded: veering")
+    return save_figure(fig, path)
+
+
+def plot_bode(omega, responses: dict, path, title: str | None = None) -> Path:
+    """Bode plot (magnitude in dB of its own unit, phase in degrees) of the complex ``responses``
+    ``{label: G(i omega)}`` over the angular frequencies ``omega`` [rad/s], as a PNG."""
+    import numpy as np
+
+    fig = figure(figsize=(7.5, 6.0))
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for label, g in responses.items():
+        g = np.asarray(g)
+        ax1.semilogx(omega, 20.0 * np.log10(np.abs(g)), lw=1.3, label=label)
+        ax2.semilogx(omega, np.degrees(np.unwrap(np.angle(g))), lw=1.3, label=label)
+    ax1.set_ylabel("magnitude [dB]")
+    ax2.set_ylabel("phase [deg]")
+    ax2.set_xlabel(r"angular frequency $\omega$ [rad/s]")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+    ax1.legend(fontsize=8)
+    ax1.set_title(title or "frequency response")
     return save_figure(fig, path)
