@@ -132,3 +132,15 @@ def test_readme_python_examples_run(tmp_path, monkeypatch):
         exec(compile(block, "README.md", "exec"), namespace)
     assert (tmp_path / "kane.csv").exists() and (tmp_path / "kane.nc").exists()
     assert namespace["result"].v_tip.min() < 0
+
+
+PY_EXAMPLES = sorted((REPO / "examples").glob("*.py"))
+
+
+@pytest.mark.parametrize("path", PY_EXAMPLES, ids=[p.stem for p in PY_EXAMPLES])
+def test_python_example_runs(path, tmp_path, monkeypatch):
+    """Every examples/*.py runs to the end as a script (its own checks are assertions), in a scratch directory."""
+    import runpy
+
+    monkeypatch.chdir(tmp_path)
+    runpy.run_path(str(path), run_name="__main__")
