@@ -195,8 +195,8 @@ def test_linear_response_matches_nonlinear_to_second_order():
 def test_truncation_keeps_the_lowest_poles(eta):
     """Keeping the rigid-body mode and K flexible modes about rest: the 2(K+1) poles are the full model's
     2(K+1) lowest ones (the damping eta K is proportional, so the projection is exact for them): rtol 1e-9
-    (round-off of eigh and eig; seen 1e-12). About a steady state the gyroscopic coupling to the dropped
-    modes is lost: the retained first flexible pole agrees to rtol 1e-3 with K = 3 (seen ~1e-6).
+    (round-off of eigh and eig; seen 9e-11). About a steady state the gyroscopic coupling to the dropped
+    modes is lost: the retained first flexible pole agrees to rtol 1e-3 with K = 3 at 10 rad/s (seen 3.4e-7).
     """
     case = arm_case(0.05, modes=6, theory="timoshenko", retardation_time=eta)
     full = samtb.linearise(case)
