@@ -74,6 +74,7 @@ flexibility (no static correction).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from numbers import Real
 
 import numpy as np
 import scipy.linalg
@@ -275,12 +276,13 @@ def state_space(model: Model, *, about: str = "rest", speed: float | None = None
         raise CaseError("about", about, f"must be one of {ABOUT}")
     if speed is None:
         speed = 0.0
-    if not (isinstance(speed, (int, float)) and np.isfinite(speed) and speed >= 0):
+    if isinstance(speed, bool) or not (isinstance(speed, Real) and np.isfinite(speed) and speed >= 0):
         raise CaseError("speed", speed, "must be a finite hub speed >= 0 [rad/s]")
     if about == "rest" and speed != 0:
         raise CaseError("speed", speed, "a model about rest is at zero hub speed (use about = 'steady' for a speed)")
     n = model.n
-    if modes is not None and (isinstance(modes, bool) or int(modes) != modes or not 1 <= modes <= n):
+    if modes is not None and (isinstance(modes, bool) or not isinstance(modes, Real) or int(modes) != modes
+                              or not 1 <= modes <= n):
         raise CaseError("modes", modes, f"must be an integer in 1..{n} (the flexible coordinates of the model)")
     so = second_order(model, about, float(speed), tip_force)
     freqs, rigid, flex = _modal_basis(so)
