@@ -34,6 +34,7 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
         raise CaseError("simulation", MISSING, "a simulation needs a [simulation] table")
     sim = case.simulation
     kw = dict(tolerances=sim.tolerances, method=sim.method, engine=sim.engine, max_step=sim.max_step, progress=progress,
+              start=case.start,
               metadata={"case": case.name, **(case.damping.metadata() if case.damping else {}),
                         **(_shaper(case.motion).metadata() if _shaper(case.motion) else {})})
     kw.update(overrides)

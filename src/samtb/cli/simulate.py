@@ -69,6 +69,7 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
             given = "shaper_frequency" in case.data.get("motion", {})
             click.echo(f"shaper          {shaper.describe()} ("
                        + ("given" if given else "first flexible mode of the model at rest") + ")")
+        click.echo(f"start           {start_summary(case, result)}")
         click.echo(f"solver          {s.method}: {s.steps} steps, {s.rhs_evaluations} RHS and "
                    f"{s.jacobian_evaluations} Jacobian evaluations, {s.wall_time:.2f} s")
         click.echo(f"max |v_tip|     {abs(result.v_tip[i]):.6g} m at t = {result.t[i]:.4g} s (v_tip = {result.v_tip[i]:.6g} m)")
@@ -76,6 +77,14 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
                    f"theta_dot = {result.theta_dot[-1]:.6g} rad/s")
         click.echo(f"max |torque|    {abs(result.torque).max():.6g} N m")
         click.echo(f"wrote           {output}" + ("" if no_plot else f", {plot_path}"))
+
+
+def start_summary(case, result) -> str:
+    """One line on the initial state the run took (result metadata ``start``, ``start_speed``; docs/case-files.md)."""
+    start, speed = result.metadata.get("start"), result.metadata.get("start_speed", 0.0)
+    text = {"steady": f"steady: the equilibrium at theta_dot(0) = {speed:.6g} rad/s, q_dot = 0",
+            "rest": f"rest: the undeformed beam, q = q_dot = 0, at theta_dot(0) = {speed:.6g} rad/s"}.get(start, str(start))
+    return text + (" (motion.start)" if case.start is not None else " (default)")
 
 
 def tabulated_summary(case) -> str:

@@ -19,7 +19,8 @@ Schema (SI units; see README and ``examples/``)::
                  | kind = "polynomial", density, youngs_modulus, density_coefficients,
                    modulus_coefficients, poisson_ratio
     [model]      theory, modes, basis, rotary_inertia, elements, points, root_grading
-    [motion]     kind = "spin-up" (omega, ramp_time) | "constant" (omega)
+    [motion]     start = "steady" | "rest" (every kind but slew),
+                 kind = "spin-up" (omega, ramp_time) | "constant" (omega)
                  | "slew" (angle, slew_time, start_time, profile, accel_fraction)
                  | "table" (time, angle) | "free" (torque, initial_speed, initial_angle)
     [simulation] duration, output_step, rtol, atol_slope, atol_strain, method, engine, max_step
@@ -46,7 +47,7 @@ from samtb.model.bases import BASES
 from samtb.model.equations import THEORIES, ModelOptions
 from samtb.model.shaping import SHAPERS, shaper
 from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, SpinUp, TabulatedMotion
-from samtb.solve.integrate import ENGINES, Tolerances
+from samtb.solve.integrate import ENGINES, STARTS, Tolerances
 from samtb.model.sections import TaperedSection
 from samtb.io.properties import read_properties
 
@@ -122,17 +123,28 @@ class ModelIn(_Strict):
     root_grading: Positive = 1.0
 
 
-class SpinUpIn(_Strict):
+class MotionIn(_Strict):
+    """The keys of every motion kind: ``start``, the initial state (docs/case-files.md [motion]; None: the default
+    of :func:`samtb.solve.integrate.default_start`). A new kind of motion subclasses it."""
+
+    start: Optional[Literal[STARTS]] = None
+
+
+#: Motion kinds without ``[motion] start``: a slew rests until it starts, the undeformed beam is its equilibrium
+#: (tests/io/test_case_slew.py holds ``start`` an unknown key of a slew).
+_NO_START_KINDS = ("slew",)
+
+
+class SpinUpIn(MotionIn):
     kind: Literal["spin-up"]
     omega: float
     ramp_time: Positive
 
 
-class ConstantIn(_Strict):
+class ConstantIn(MotionIn):
     kind: Literal["constant"]
     omega: float
     angle: float = 0.0
-    start: Literal["steady", "rest"] = "steady"
 
 
 class SlewIn(_Strict):
@@ -147,7 +159,7 @@ class SlewIn(_Strict):
     shaper_damping: Annotated[float, Field(ge=0, lt=1)] = 0.0
 
 
-class TableIn(_Strict):
+class TableIn(MotionIn):
     kind: Literal["table"]
     time: list[float]
     angle: list[float]
@@ -164,7 +176,7 @@ class TorqueTableIn(_Strict):
     value: list[float]
 
 
-class FreeIn(_Strict):
+class FreeIn(MotionIn):
     kind: Literal["free"]
     # a number, or a table parsed in _motion as PulseIn (it has ``kind``) or TorqueTableIn: validating
     # the union here would report the other member's errors (``kind`` "unknown" for a bad pulse)
@@ -233,6 +245,14 @@ class Damping:
         return text
 
 
+def _motion_start(table) -> str | None:
+    """The validated ``[motion] start`` of a case (:func:`_motion` has parsed the table), None when not given:
+    then :func:`samtb.solve.integrate.default_start` decides."""
+    if not isinstance(table, dict) or table.get("kind") in _NO_START_KINDS:
+        return None
+    return table.get("start")
+
+
 _MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
 _TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping")
@@ -264,6 +284,8 @@ class Case:
     vibration: VibrationIn | None = None
     data: dict = field(default_factory=dict, repr=False)
     damping: Damping | None = None
+    #: ``[motion] start`` ("steady" | "rest"), None when the case gives none (the default of simulate_model)
+    start: str | None = None
 
 
 def _fmt_loc(prefix: str, loc) -> str:
@@ -341,7 +363,7 @@ def _motion(table: dict):
     if kind == "spin-up":
         return SpinUp(m.omega, m.ramp_time)
     if kind == "constant":
-        return ConstantSpeed(m.omega, m.angle, m.start == "steady")
+        return ConstantSpeed(m.omega, m.angle, m.start != "rest")
     if kind == "slew":
         if "accel_fraction" in m.model_fields_set and m.profile != "trapezoidal":
             raise CaseError("motion.accel_fraction", m.accel_fraction,
@@ -453,8 +475,10 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
     if "damping" in data:
         damping = _damping(_parse(DampingIn, data["damping"], "damping"), beam, hub, options)
         options = replace(options, retardation_time=damping.retardation_time)
+    start = None
     if "motion" in data:
         motion = _motion(data["motion"])
+        start = _motion_start(data["motion"])
         if isinstance(motion, Slew) and data["motion"].get("shaper") is not None:
             motion = _shaped(motion, data["motion"], beam, hub, options)
     if "simulation" in data:
@@ -464,7 +488,7 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         tol = Tolerances(rtol=s.rtol, atol_slope=s.atol_slope, atol_strain=s.atol_strain)
         sim = SimulationSettings(s.duration, s.output_step, tol, s.method, s.max_step or math.inf, s.engine)
     return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
-                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping)
+                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping, start=start)
 
 
 def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:

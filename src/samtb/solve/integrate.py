@@ -50,13 +50,16 @@ from samtb.solve import kernels, radau
 from samtb.model.equations import Model
 from samtb.model.motion import ConstantSpeed, FreeHub, Motion, Slew
 from samtb.solve.results import SimulationResult, SolverStats
-from samtb.solve.statics import steady_state  # noqa: F401  (re-exported: the initial state of a constant-speed run)
+from samtb.solve.statics import relative_rest_tangent, steady_state
 
-__all__ = ["simulate_model", "SimulationError", "Tolerances", "steady_state", "response_scales"]
+__all__ = ["simulate_model", "SimulationError", "Tolerances", "steady_state", "response_scales", "STARTS",
+           "initial_hub_speed", "default_start", "starting_state"]
 
 _SOLVERS = {"Radau": Radau, "BDF": BDF}
 #: The integration engines, the one list from which the case-file schema and the CLI build their choices.
 ENGINES = ("auto", "compiled", "scipy")
+#: The starting states of a run (:func:`starting_state`), the one list the case-file schema takes its choices from.
+STARTS = ("steady", "rest")
 
 
 @dataclass(frozen=True)
@@ -151,6 +154,50 @@ def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances)
     if free:
         a = np.concatenate([[tol.atol_angle if tol.atol_angle is not None else a_slope], a])
     return np.concatenate([a, a * rate])
+
+
+def initial_hub_speed(motion: Motion) -> float:
+    r"""The hub speed :math:`\dot\theta(0)` [rad/s] a run starts with: a free hub's ``initial_speed``, else the
+    speed the prescribed law gives at t = 0 (any callable ``motion(t) -> (theta, theta_dot, theta_ddot)``)."""
+    if isinstance(motion, FreeHub):
+        return float(motion.initial_speed)
+    return float(motion(0.0)[1])
+
+
+def default_start(model: Model, motion: Motion) -> str:
+    r"""The start a run takes when none is asked for: ``"steady"`` when the undeformed beam is not an
+    equilibrium at the initial hub speed, else ``"rest"``.
+
+    The test is the residual of the very equation :func:`starting_state` solves for ``"steady"``,
+    :math:`h_q(0, 0, \dot\theta(0))` (:func:`samtb.solve.statics.relative_rest_tangent`), evaluated at the
+    undeformed beam: exactly zero at zero speed (a spin-up, a slew, a free hub from rest: their results
+    are those of the undeformed start, bit for bit), the centrifugal load at any other speed (a constant
+    speed, a free hub with ``initial_speed``, a table whose :math:`\dot\theta(0) \ne 0`), so that a load
+    added to that equation makes its runs start in equilibrium too. A :class:`ConstantSpeed` with
+    ``steady_start=False`` starts at rest.
+    """
+    if isinstance(motion, ConstantSpeed) and not motion.steady_start:
+        return "rest"
+    residual = relative_rest_tangent(model, np.zeros(model.n), initial_hub_speed(motion))[0]
+    return "steady" if np.any(residual != 0.0) else "rest"
+
+
+def starting_state(model: Model, motion: Motion, start: str) -> tuple[np.ndarray, np.ndarray]:
+    r"""Flexible coordinates and rates ``(q, q_dot)`` at t = 0 for ``start`` in :data:`STARTS`.
+
+    ``"steady"``: the equilibrium of relative rest at the initial hub speed
+    :math:`\Omega_0 = \dot\theta(0)` (:func:`initial_hub_speed`), :math:`h_q(q, 0, \Omega_0) = 0`
+    (:func:`samtb.solve.statics.steady_state`), with :math:`\dot q = 0`: the stretched beam turning rigidly,
+    as if it had always turned at :math:`\Omega_0`. ``"rest"``: the undeformed beam, :math:`q = \dot q = 0`.
+    The hub starts at its own initial angle and speed either way. This is the one place a run's
+    equilibrium start is computed: a load that statics learns to balance belongs in that call.
+    """
+    if start not in STARTS:
+        raise ValueError(f"start must be one of {STARTS}, got {start!r}")
+    zero = np.zeros(model.n)
+    if start == "rest":
+        return zero, zero.copy()
+    return steady_state(model, initial_hub_speed(motion)), zero
 
 
 class _System:
@@ -273,14 +320,20 @@ def simulate_model(
     progress=None,
     metadata: dict | None = None,
     engine: str = "auto",
+    start: str | None = None,
 ) -> SimulationResult:
     """Integrate ``model`` under ``motion`` over ``[0, duration]`` s and sample every ``output_step`` s.
 
     Parameters
     ----------
     initial_q, initial_q_dot : arrays or None
-        Flexible coordinates at t = 0 (default: undeformed, at rest relative to the hub;
-        the steady stretched state for a :class:`~samtb.model.motion.ConstantSpeed` motion).
+        Flexible coordinates and rates at t = 0, given instead of ``start`` (what is not given is zero).
+    start : one of :data:`STARTS`, {"steady", "rest"}, or None
+        The initial state (:func:`starting_state`): ``"steady"`` the equilibrium of relative rest at the
+        initial hub speed, ``"rest"`` the undeformed beam; ``None`` (default): :func:`default_start`,
+        ``"steady"`` whenever the undeformed beam is not an equilibrium at the initial speed. The result's
+        ``metadata["start"]`` records the start used (``"given"`` with ``initial_q``/``initial_q_dot``) and
+        ``metadata["start_speed"]`` the initial hub speed [rad/s].
     max_step : float
         Largest step [s]; a :class:`~samtb.model.motion.Slew` bounds it further by its own
         :attr:`~samtb.model.motion.Slew.max_step` (a quarter of the profile's shortest phase).
@@ -307,10 +360,17 @@ def simulate_model(
     t_eval = np.asarray(t_eval, float)
     system = _System(model, motion)
     n = model.n
-    if initial_q is None and isinstance(motion, ConstantSpeed) and motion.steady_start:
-        initial_q = steady_state(model, motion.omega)
-    q0 = np.zeros(n) if initial_q is None else np.asarray(initial_q, float)
-    qd0 = np.zeros(n) if initial_q_dot is None else np.asarray(initial_q_dot, float)
+    if initial_q is not None or initial_q_dot is not None:
+        if start is not None:
+            raise ValueError(f"give either start ({start!r}) or initial_q/initial_q_dot, not both")
+        start = "given"
+        q0 = np.zeros(n) if initial_q is None else np.asarray(initial_q, float)
+        qd0 = np.zeros(n) if initial_q_dot is None else np.asarray(initial_q_dot, float)
+    else:
+        if start is None:
+            start = default_start(model, motion)
+        q0, qd0 = starting_state(model, motion, start)
+    metadata = {**(metadata or {}), "start": start, "start_speed": initial_hub_speed(motion)}
     if system.free:
         y0 = np.concatenate([[motion.initial_angle], q0, [motion.initial_speed], qd0])
     else:
