@@ -62,3 +62,19 @@ def test_the_case_start_reaches_the_result(start, expected):
     data["simulation"] = {"duration": 0.01, "output_step": 0.005}
     result = simulate(case_from_dict(data))
     assert result.metadata["start"] == expected and result.metadata["start_speed"] == 0.5
+
+
+def test_simulate_prints_the_start(tmp_path):
+    """`samtb simulate` names the start of a run at speed (and says it was the default)."""
+    from click.testing import CliRunner
+
+    from samtb.cli import main
+
+    text = """[hub]\nradius = 0.5\nmoment_of_inertia = 5.0\n[beam]\nlength = 8.0\narea = 7.297e-5\nsecond_moment = 8.219e-9
+[material]\ndensity = 2767.0\nyoungs_modulus = 6.895e10\n[model]\nmodes = 2
+[motion]\nkind = "free"\ninitial_speed = 0.5\n[simulation]\nduration = 0.1\noutput_step = 0.05\n"""
+    path = tmp_path / "free.toml"
+    path.write_text(text)
+    out = CliRunner().invoke(main, ["simulate", str(path), "-o", str(tmp_path / "f.csv"), "--no-plot"])
+    assert out.exit_code == 0, out.output
+    assert "start           steady: the equilibrium at theta_dot(0) = 0.5 rad/s, q_dot = 0 (default)" in out.output

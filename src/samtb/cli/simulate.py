@@ -69,7 +69,9 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
             given = "shaper_frequency" in case.data.get("motion", {})
             click.echo(f"shaper          {shaper.describe()} ("
                        + ("given" if given else "first flexible mode of the model at rest") + ")")
-        click.echo(f"start           {start_summary(case, result)}")
+        if case.start is not None or result.metadata.get("start_speed", 0.0) != 0.0:
+            # at theta_dot(0) = 0 without a start key both starts are the undeformed beam: nothing to tell
+            click.echo(f"start           {start_summary(case, result)}")
         click.echo(f"solver          {s.method}: {s.steps} steps, {s.rhs_evaluations} RHS and "
                    f"{s.jacobian_evaluations} Jacobian evaluations, {s.wall_time:.2f} s")
         click.echo(f"max |v_tip|     {abs(result.v_tip[i]):.6g} m at t = {result.t[i]:.4g} s (v_tip = {result.v_tip[i]:.6g} m)")
