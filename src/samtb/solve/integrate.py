@@ -179,7 +179,8 @@ def default_start(model: Model, motion: Motion) -> str:
     if isinstance(motion, ConstantSpeed) and not motion.steady_start:
         return "rest"
     residual = relative_rest_tangent(model, np.zeros(model.n), initial_hub_speed(motion))[0]
-    return "steady" if np.any(residual != 0.0) else "rest"
+    # a comparison, not `!= 0`: a model whose matrices overflow (NaN) starts at rest and fails where it always did
+    return "steady" if np.any(np.abs(residual) > 0.0) else "rest"
 
 
 def starting_state(model: Model, motion: Motion, start: str) -> tuple[np.ndarray, np.ndarray]:
