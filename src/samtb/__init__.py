@@ -23,6 +23,7 @@ from samtb import _compat  # noqa: E402,F401  (old flat module names, deprecated
 from samtb.api import model_of, simulate  # noqa: E402
 from samtb.common.errors import CaseError, SimulationError  # noqa: E402
 from samtb.io.case import Case, case_from_dict, load_case  # noqa: E402
+from samtb.model.attachments import PointMass  # noqa: E402
 from samtb.model.beam import Beam, Hub  # noqa: E402
 from samtb.model.equations import Model, ModelOptions, build_model  # noqa: E402
 from samtb.model.materials import FunctionMaterial, Homogeneous, Polynomial, PowerLaw  # noqa: E402
@@ -36,4 +37,5 @@ __all__ = [
     "SimulationError", "Tolerances", "simulate_model", "steady_state", "FunctionMaterial", "Homogeneous",
     "Polynomial", "PowerLaw", "Model", "ModelOptions", "build_model", "CallableMotion", "ConstantSpeed",
     "FreeHub", "SpinUp", "TabulatedMotion", "SimulationResult", "FunctionSection", "TabulatedSection", "TaperedSection",
+    "PointMass",
 ]

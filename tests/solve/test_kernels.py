@@ -186,3 +186,73 @@ def test_compiled_rhs_equals_numpy_with_damping(theory, basis, rot, motion):
     _, h0 = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis,
                                                           rotary_inertia=rot)).mass_and_bias(q, qd, 1.3)
     assert np.allclose(h[1:] - h0[1:], 2e-3 * model.stiffness @ qd, rtol=1e-12, atol=1e-12 * np.abs(h).max())
+
+
+def _point_mass_model(theory, basis, rot):
+    from samtb import PointMass
+
+    masses = (PointMass(1.3, 2.5, moment_of_inertia=0.2, offset=0.3), PointMass(4.0, 1.2, 0.05, 0.1))
+    return build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis, rotary_inertia=rot),
+                       point_masses=masses)
+
+
+@pytest.mark.parametrize("theory,basis,rot", [
+    ("timoshenko", "default", False), ("timoshenko", "paper", True), ("timoshenko", "default", True),
+    ("euler-bernoulli", "default", False), ("hybrid", "default", False), ("linear", "default", False),
+])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.pulse(5.0, 2.0, initial_speed=0.5)], ids=["spinup", "pulse"])
+def test_compiled_rhs_equals_numpy_with_point_masses(theory, basis, rot, motion):
+    """Point masses (docs/model.md §3.8): the kernel's _add_point_masses equals Model._add_point_masses (M and h to
+    1e-13 as in test_compiled_rhs_equals_numpy), its point-mass kinematics Model.point_mass_kinematics, and
+    the masses really act (M differs from the bare beam's)."""
+    model = _point_mass_model(theory, basis, rot)
+    q, qd, _ = _assert_kernel_equals_numpy(model, motion, seed=5)
+    args = kernels.pack(model, motion)
+    got = kernels._point_mass_kinematics(args, q.copy(), qd.copy())
+    ref = model.point_mass_kinematics(q, qd)
+    for name, value in zip(("x", "y", "jx", "jy", "xd", "yd", "xc", "yc", "psi", "psi_dot"), got):
+        r = getattr(ref, name)
+        assert np.allclose(value, r, rtol=1e-13, atol=1e-13 * max(np.abs(r).max(), 1e-300)), name
+    bare = build_model(BEAM, Hub(0.4, 2.0), model.options)
+    assert abs(model.mass_and_bias(q, qd, 1.3)[0][0, 0] - bare.mass_and_bias(q, qd, 1.3)[0][0, 0]) > 1.0
+
+
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.pulse(5.0, 2.0, initial_speed=0.5)], ids=["spinup", "free"])
+def test_outputs_with_point_masses_equal_numpy_reference(motion):
+    """The root loads include the point masses' inertial forces m a_c (and J (theta_ddot + psi_ddot) in the moment):
+    kernels.outputs against the batched numpy reference plus those terms from Model.point_mass_kinematics."""
+    from samtb.solve.integrate import _outputs
+
+    model = _point_mass_model("timoshenko", "default", True)
+    rng = np.random.default_rng(6)
+    size = 2 * model.n + (2 if isinstance(motion, FreeHub) else 0)
+    t = np.linspace(0.0, 20.0, 5)
+    states = 0.03 * rng.standard_normal((t.size, size))
+    a, b = _outputs(model, motion, t, states), numpy_outputs(model, motion, t, states)
+    n = model.n
+    if isinstance(motion, FreeHub):
+        q, qd, thd = states[:, 1 : n + 1], states[:, n + 2 :], states[:, n + 1]
+    else:
+        q, qd = states[:, :n], states[:, n:]
+        thd = np.array([motion(ti)[1] for ti in t])
+    thdd = b["theta_ddot"]
+    mass, h = model.mass_and_bias(q, qd, thd)
+    if isinstance(motion, FreeHub):
+        rhs = -h
+        rhs[:, 0] += np.array([motion.torque(ti) for ti in t])
+        qdd = np.linalg.solve(mass, rhs[..., None])[..., 0][:, 1:]
+    else:
+        qdd = np.linalg.solve(mass[:, 1:, 1:], (-h[:, 1:] - mass[:, 1:, 0] * thdd[:, None])[..., None])[..., 0]
+    pk = model.point_mass_kinematics(q, qd)
+    w, wd = thd[:, None], thdd[:, None]
+    ax = np.einsum("tpj,tj->tp", pk.jx, qdd) + pk.xc - 2 * w * pk.yd - wd * pk.y - w * w * pk.x
+    ay = np.einsum("tpj,tj->tp", pk.jy, qdd) + pk.yc + 2 * w * pk.xd + wd * pk.x - w * w * pk.y
+    mp = np.array([p.mass for p in model.point_masses])
+    jp = np.array([p.moment_of_inertia for p in model.point_masses])
+    b["root_axial_force"] = b["root_axial_force"] - ax @ mp
+    b["root_shear_force"] = b["root_shear_force"] - ay @ mp
+    b["root_bending_moment"] = b["root_bending_moment"] - (((pk.x - model.hub.radius) * ay - pk.y * ax) @ mp
+                                                           + (thdd[:, None] + qdd @ model.point_mass_psi.T) @ jp)
+    for key in a:
+        scale = max(np.abs(b[key]).max(), 1e-300)
+        assert np.max(np.abs(a[key] - b[key])) <= 1e-11 * scale, key

@@ -8,6 +8,7 @@ field), :mod:`~samtb.model.quadrature` (the axial rule, from the number of modes
 assembled from the energies). Imports only :mod:`samtb.common`.
 """
 
+from samtb.model.attachments import PointMass
 from samtb.model.equations import THEORIES, Model, ModelOptions, build_model
 
-__all__ = ["THEORIES", "Model", "ModelOptions", "build_model"]
+__all__ = ["THEORIES", "Model", "ModelOptions", "build_model", "PointMass"]

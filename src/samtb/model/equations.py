@@ -69,16 +69,17 @@ rotary inertia and shear)]``; the hub angle is separate.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 
+from samtb.model.attachments import PointMass
 from samtb.model.bases import FieldBases, field_bases
 from samtb.model.beam import Beam, Hub
 from samtb.model.quadrature import AxialQuadrature, gauss_elements, quadrature_rule
 
-__all__ = ["ModelOptions", "Model", "Kinematics", "build_model", "THEORIES", "KINEMATICS"]
+__all__ = ["ModelOptions", "Model", "Kinematics", "PointMassKinematics", "build_model", "THEORIES", "KINEMATICS"]
 
 #: Axial kinematics of each theory: the integrands of x(s) - r0 and y(s).
 #: "exact" is the slope-angle model, f = (1+eps)(cos alpha, sin alpha) (paper eq. 2);
@@ -169,6 +170,30 @@ class Kinematics:
 
 
 @dataclass(frozen=True, eq=False)
+class PointMassKinematics:
+    r"""Centres of the point masses (docs/model.md §3.8), floating frame; one entry per point mass.
+
+    ``x, y`` [m] the centre :math:`c = r(s_p) + d(\cos\psi_p, \sin\psi_p)`; ``jx, jy`` (P, n)
+    :math:`\partial c/\partial q`; ``xd, yd`` [m/s] the relative velocity :math:`J\dot q`;
+    ``xc, yc`` [m/s^2] the convective acceleration (the part of :math:`\ddot c_\mathrm{rel}` not
+    proportional to :math:`\ddot q`); ``psi`` [rad], ``psi_dot`` [rad/s] the section rotation at
+    :math:`s_p`, whose Jacobian is the constant ``Model.point_mass_psi``. Leading axes are the batch
+    axes of ``q``.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    jx: np.ndarray
+    jy: np.ndarray
+    xd: np.ndarray
+    yd: np.ndarray
+    xc: np.ndarray
+    yc: np.ndarray
+    psi: np.ndarray
+    psi_dot: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Model:
     """A discretised hub–beam system; build it with :func:`build_model`.
 
@@ -199,6 +224,9 @@ class Model:
     rot_mass: np.ndarray           # (n, n) int rho I Psi^T Psi
     rot_coupling: np.ndarray       # (n,) int rho I Psi
     rot_hub: float                 # int rho I
+    point_masses: tuple = ()       # PointMass, in the order given (docs/model.md §3.8)
+    point_mass_rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (P, m): r(s_p) - r(0) = row @ f [m]
+    point_mass_psi: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))   # (P, n): psi(s_p) = row @ q
 
     # ----------------------------------------------------------------- layout
     @property
@@ -323,7 +351,125 @@ class Model:
         if eta:                                # dR/dqdot of R = 1/2 eta qdot^T K qdot (docs/model.md §3.7)
             h[..., 1:] += eta * (qd @ self.stiffness)
         h[..., 1 : nt + 1] += (bx[..., None, :] @ wjx + by[..., None, :] @ wjy)[..., 0, :]
+        self._add_point_masses(mass, h, q, qd, theta_dot)
         return mass, h
+
+    # ------------------------------------------------------------ point masses
+    def point_mass_kinematics(self, q, qd=None) -> PointMassKinematics:
+        r"""Centres of the point masses, their Jacobians and accelerations (docs/model.md §3.8).
+
+        The attachment point is :math:`r(s_p) = (r_0, 0) + \int_0^{s_p} f\,d\tau`, the integral
+        taken by ``point_mass_rows`` (the sum of the axial rule's weights over the elements before
+        :math:`s_p`, which :func:`build_model` makes an element boundary: exact to the rule's accuracy
+        of the full integral); the section rotation :math:`\psi_p` = ``point_mass_psi @ q``. With the
+        offset :math:`d` and :math:`e = (\cos\psi_p, \sin\psi_p)`,
+        :math:`e^\perp = (-\sin\psi_p, \cos\psi_p)`:
+
+        .. math::
+
+            c = r(s_p) + d\,e, \qquad
+            \frac{\partial c}{\partial q} = J_r(s_p) + d\,e^\perp\,\frac{\partial\psi_p}{\partial q},
+            \qquad \ddot c_\mathrm{conv} = \ddot r_\mathrm{conv}(s_p) - d\,e\,\dot\psi_p^2 .
+
+        The inertial position is :math:`R(\theta)c`, its velocity :math:`R(\theta)L_c(\dot\theta, \dot q)`
+        with :math:`L_c = [(-y_c, x_c)^T \mid \partial c/\partial q]`: this is the hook for loads on
+        the masses (a force :math:`F` in floating components has the generalised force
+        :math:`L_c^TF`). ``qd`` defaults to zero.
+        """
+        q = np.asarray(q, float)
+        qd = np.zeros_like(q) if qd is None else np.asarray(qd, float)
+        na, ne, n = self.n_alpha, self.n_epsilon, self.n
+        nt = na + ne
+        pa, pe, rows = self.phi_alpha, self.phi_epsilon, self.point_mass_rows
+        alpha = q[..., :na] @ pa.T
+        eps = q[..., na:nt] @ pe.T
+        ad = qd[..., :na] @ pa.T
+        ed = qd[..., na:nt] @ pe.T
+        fx, fy, fxa, fxe, fya, fye, fxaa, fxae, fyaa, fyae = _integrands(self.kinematics_kind, alpha, eps)
+        d = np.array([p.offset for p in self.point_masses], float)
+        psi = q @ self.point_mass_psi.T
+        psid = qd @ self.point_mass_psi.T
+        co, si = np.cos(psi), np.sin(psi)
+        batch = q.shape[:-1]
+        jx = np.zeros(batch + (rows.shape[0], n))
+        jy = np.zeros_like(jx)
+        jx[..., :na] = np.einsum("...i,pi,ij->...pj", fxa, rows, pa)
+        jx[..., na:nt] = np.einsum("...i,pi,ij->...pj", fxe, rows, pe)
+        jy[..., :na] = np.einsum("...i,pi,ij->...pj", fya, rows, pa)
+        jy[..., na:nt] = np.einsum("...i,pi,ij->...pj", fye, rows, pe)
+        jx -= (d * si)[..., None] * self.point_mass_psi
+        jy += (d * co)[..., None] * self.point_mass_psi
+        return PointMassKinematics(
+            x=self.hub.radius + fx @ rows.T + d * co, y=fy @ rows.T + d * si, jx=jx, jy=jy,
+            xd=np.einsum("...pj,...j->...p", jx, qd), yd=np.einsum("...pj,...j->...p", jy, qd),
+            xc=((fxaa * ad + 2.0 * fxae * ed) * ad) @ rows.T - d * co * psid * psid,
+            yc=((fyaa * ad + 2.0 * fyae * ed) * ad) @ rows.T - d * si * psid * psid,
+            psi=psi, psi_dot=psid,
+        )
+
+    def _add_point_masses(self, mass, h, q, qd, theta_dot) -> None:
+        r"""Add the point masses' terms to ``mass`` and ``h`` in place (docs/model.md §3.8).
+
+        From :math:`T_p = \tfrac12 m|L_c u|^2 + \tfrac12 J(\dot\theta + \Psi_p\dot q)^2`,
+        :math:`u = (\dot\theta, \dot q)`, :math:`\Psi_p = \partial\psi_p/\partial q` (constant),
+        Lagrange's equations give (as for a beam node, module docstring)
+
+        .. math::
+
+            \mathcal M \mathrel{+}= m\,L_c^TL_c + J\,(1, \Psi_p)^T(1, \Psi_p), \qquad
+            h \mathrel{+}= m\,L_c^Tb_c, \qquad
+            b_c = \ddot c_\mathrm{conv} + 2\dot\theta(-\dot y_c, \dot x_c) - \dot\theta^2 c,
+
+        with :math:`L_c = [(-y_c, x_c)^T \mid \partial c/\partial q]`
+        (:meth:`point_mass_kinematics`); :math:`\psi_p` is linear in ``q``, so :math:`J` adds no bias.
+        """
+        if not self.point_masses:
+            return
+        p = self.point_mass_kinematics(q, qd)
+        mp = np.array([pm.mass for pm in self.point_masses], float)
+        jp = np.array([pm.moment_of_inertia for pm in self.point_masses], float)
+        ps = self.point_mass_psi
+        w = np.asarray(theta_dot, float)[..., None]
+        bx = p.xc - 2.0 * w * p.yd - w * w * p.x
+        by = p.yc + 2.0 * w * p.xd - w * w * p.y
+        mass[..., 0, 0] += (p.x * p.x + p.y * p.y) @ mp + jp.sum()
+        coupling = (np.einsum("...p,...pj->...j", mp * p.x, p.jy) - np.einsum("...p,...pj->...j", mp * p.y, p.jx)
+                    + jp @ ps)
+        mass[..., 0, 1:] += coupling
+        mass[..., 1:, 0] += coupling
+        mass[..., 1:, 1:] += (np.einsum("...pi,p,...pj->...ij", p.jx, mp, p.jx)
+                              + np.einsum("...pi,p,...pj->...ij", p.jy, mp, p.jy) + ps.T @ (jp[:, None] * ps))
+        h[..., 0] += (p.x * by - p.y * bx) @ mp
+        h[..., 1:] += np.einsum("...p,...pj->...j", mp * bx, p.jx) + np.einsum("...p,...pj->...j", mp * by, p.jy)
+
+    def point_mass_centrifugal_hessian(self, q) -> np.ndarray:
+        r""":math:`\partial^2V_p/\partial q^2` of :math:`V_p = \tfrac12\sum m(x_c^2 + y_c^2)` at ``q`` (one state), (n, n).
+
+        The point masses' share of the relative-rest tangent (:func:`samtb.solve.statics.relative_rest_tangent`):
+        :math:`\sum m\,[J_x^TJ_x + J_y^TJ_y + x_c\,\partial^2x_c/\partial q^2 + y_c\,\partial^2y_c/\partial q^2]`,
+        with :math:`\partial^2x_c/\partial q^2 = \sum_j R_{pj}\,\partial^2f_x/\partial q^2|_j - d\cos\psi_p\,\Psi_p^T\Psi_p`
+        (and :math:`\sin` for :math:`y`). Zero without point masses.
+        """
+        n, na, nt = self.n, self.n_alpha, self.n_translational
+        out = np.zeros((n, n))
+        if not self.point_masses:
+            return out
+        p = self.point_mass_kinematics(q)
+        mp = np.array([pm.mass for pm in self.point_masses], float)
+        d = np.array([pm.offset for pm in self.point_masses], float)
+        pa, pe = self.phi_alpha, self.phi_epsilon
+        alpha, eps = pa @ q[:na], pe @ q[na:nt]
+        *_, fxaa, fxae, fyaa, fyae = _integrands(self.kinematics_kind, alpha, eps)
+        cx = (mp * p.x) @ self.point_mass_rows
+        cy = (mp * p.y) @ self.point_mass_rows
+        out += p.jx.T @ (mp[:, None] * p.jx) + p.jy.T @ (mp[:, None] * p.jy)
+        out[:na, :na] += pa.T @ ((cx * fxaa + cy * fyaa)[:, None] * pa)
+        cross = pa.T @ ((cx * fxae + cy * fyae)[:, None] * pe)
+        out[:na, na:nt] += cross
+        out[na:nt, :na] += cross.T
+        ps = self.point_mass_psi
+        out -= ps.T @ ((mp * d * (p.x * np.cos(p.psi) + p.y * np.sin(p.psi)))[:, None] * ps)
+        return out
 
     def accelerations_prescribed(self, q, qd, theta_dot, theta_ddot):
         """q_ddot and the driving torque [N m] for a prescribed hub motion."""
@@ -405,16 +551,61 @@ class Model:
         return quadrature_rule(self.options.modes).prefix_points
 
 
-def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions()) -> Model:
-    """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear."""
+def _point_mass_stations(beam: Beam, point_masses) -> np.ndarray | None:
+    """The quadrature stations (``xi``) of ``beam`` with the positions of ``point_masses`` added (checked on the beam)."""
+    for i, p in enumerate(point_masses):
+        if not isinstance(p, PointMass):
+            raise TypeError(f"point_masses[{i}] must be a PointMass, got {p!r}")
+        if p.position > beam.length * (1.0 + 1e-12):
+            raise ValueError(f"point mass position {p.position!r} lies beyond the tip (beam length {beam.length!r})")
+    if not point_masses:
+        return beam.stations
+    # each position an element boundary: the cumulative row at s_p is then a sum of whole elements
+    xi = [min(p.position / beam.length, 1.0) for p in point_masses]
+    return np.unique(np.concatenate([[] if beam.stations is None else beam.stations, xi]))
+
+
+def _point_mass_rows(point_masses, bases, quad, length, to_dyn):
+    """(rows (P, m), psi rows (P, n)): r(s_p) - r(0) = rows @ f and psi(s_p) = psi rows @ q (docs/model.md §3.8)."""
+    m = quad.xi.size
+    rows = np.zeros((len(point_masses), m))
+    psi_rows = []
+    for i, p in enumerate(point_masses):
+        xi = min(p.position / length, 1.0)
+        ends = quad.breaks[np.abs(quad.breaks - xi) <= 1e-12]
+        if ends.size != 1:
+            raise AssertionError(f"point mass at xi = {xi} is not an element boundary")
+        rows[i] = np.where(quad.xi < ends[0], quad.weights, 0.0) * length
+        pa, _ = bases.alpha.evaluate(np.array([xi]))
+        if bases.condensed is None:
+            pc = np.zeros((1, 0))
+            psi_a, psi_c = pa, pc
+        else:
+            pc, _ = bases.condensed.evaluate(np.array([xi]))
+            psi_a, psi_c = (np.zeros_like(pa), pc) if bases.condensed_field == "psi" else (pa, -pc)
+        psi_rows.append(to_dyn(psi_a, psi_c)[0])
+    psi = np.array(psi_rows) if psi_rows else None
+    return rows, psi
+
+
+def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions(), *,
+                point_masses=()) -> Model:
+    """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear.
+
+    ``point_masses``: :class:`~samtb.model.attachments.PointMass` objects on the beam (docs/model.md §3.8);
+    each position becomes an element boundary of the axial rule. Empty (default): the model without them,
+    unchanged.
+    """
     opts = options
+    point_masses = tuple(point_masses)
     bases = field_bases(opts.basis, opts.theory, int(opts.modes))
     if opts.theory == "timoshenko" and not beam.has_shear_stiffness:
         raise ValueError("the timoshenko theory needs a shear stiffness: the property table has no shear_stiffness")
     if opts.rotary_inertia and not beam.has_rotary_inertia:
         raise ValueError("rotary_inertia needs the property table's rotary_inertia column")
     # a table's stations become element boundaries: its piecewise-linear properties are integrated exactly
-    quad = gauss_elements(opts.elements, opts.quadrature_points, opts.root_grading, stations=beam.stations)
+    quad = gauss_elements(opts.elements, opts.quadrature_points, opts.root_grading,
+                          stations=_point_mass_stations(beam, point_masses))
     length = beam.length
     props = beam.properties(quad.xi)
     wl = quad.weights * length
@@ -505,7 +696,9 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     else:
         rot_mass, rot_coupling, rot_hub = np.zeros((n, n)), np.zeros(n), 0.0
 
+    pm_rows, pm_psi = _point_mass_rows(point_masses, bases, quad, length, to_dyn)
     arrays = dict(
+        point_mass_rows=pm_rows, point_mass_psi=np.zeros((0, n)) if pm_psi is None else pm_psi,
         phi_alpha=pa, phi_epsilon=pe, node_mass=wl * props.mass, cumulative=quad.cumulative * length,
         stiffness=stiffness, recovery=recovery, psi_map=psi_map, psi_slope_map=psi_slope_map,
         gamma_map=gamma_map, psi_slope_root=psi_slope_root, gamma_root=gamma_root,
@@ -516,5 +709,5 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     return Model(
         beam=beam, hub=hub, options=opts, bases=bases, quadrature=quad,
         n_alpha=na, n_epsilon=ne, n_condensed=nc, condensed_dynamic=dynamic_c,
-        properties_at_nodes=props, rot_hub=rot_hub, **arrays,
+        properties_at_nodes=props, rot_hub=rot_hub, point_masses=point_masses, **arrays,
     )

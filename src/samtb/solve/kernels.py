@@ -120,6 +120,12 @@ class KernelArgs(NamedTuple):
     stiffness: np.ndarray
     rot_mass: np.ndarray
     rot_coupling: np.ndarray
+    # point masses (docs/model.md §3.8), empty without them: one entry (row) per point mass
+    pm_mass: np.ndarray = np.zeros(0)          # (P,) m [kg]
+    pm_inertia: np.ndarray = np.zeros(0)       # (P,) J about the centre [kg m^2]
+    pm_offset: np.ndarray = np.zeros(0)        # (P,) d [m]
+    pm_rows: np.ndarray = np.zeros((0, 0))     # (P, m) r(s_p) - r(0) = rows @ f [m]
+    pm_psi: np.ndarray = np.zeros((0, 0))      # (P, n) psi(s_p) = pm_psi @ q [rad]
 
 
 class OutputArgs(NamedTuple):
@@ -180,7 +186,7 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
     c = np.ascontiguousarray
     # The cumulative operator is block lower triangular: a dense product wastes (elements - 1)/elements
     # of its flops. Keep the diagonal blocks (E, p, p) and the element weights (E, p) instead.
-    e, pts = model.options.elements, model.options.quadrature_points
+    e, pts = model.quadrature.breaks.size - 1, model.options.quadrature_points   # stations may add elements
     cum = model.cumulative
     blocks = np.stack([cum[i * pts : (i + 1) * pts, i * pts : (i + 1) * pts] for i in range(e)])
     weights = cum[-1].reshape(e, pts)
@@ -193,6 +199,11 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
         phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
         node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
         rot_coupling=c(model.rot_coupling),
+        pm_mass=np.array([p.mass for p in model.point_masses], float),
+        pm_inertia=np.array([p.moment_of_inertia for p in model.point_masses], float),
+        pm_offset=np.array([p.offset for p in model.point_masses], float),
+        pm_rows=c(model.point_mass_rows, dtype=float).reshape(len(model.point_masses), model.node_mass.size),
+        pm_psi=c(model.point_mass_psi, dtype=float).reshape(len(model.point_masses), model.n),
     )
 
 
@@ -390,8 +401,135 @@ def _assemble(args, q, qd, theta_dot):
             for b in range(n):
                 sd += stiff[a, b] * qd[b]
             h[1 + a] += eta * sd
+    _add_point_masses(args, q, qd, w, mass, h)
     tip = (r0 + ig[m, 0], ig[m, 1])
     return mass, h, x, y, jx, jy, xd, yd, xc, yc, tip
+
+
+@njit(cache=True)
+def _point_mass_kinematics(args, q, qd):
+    """Compiled twin of :meth:`samtb.model.equations.Model.point_mass_kinematics` (one state):
+    (x, y, jx, jy, xd, yd, xc, yc, psi, psi_dot) of the centres, jx and jy (P, n)."""
+    kind, na, ne, n = args.kinematics, args.n_alpha, args.n_epsilon, args.n
+    pa, pe, rows, prow = args.phi_alpha, args.phi_epsilon, args.pm_rows, args.pm_psi
+    npm = args.pm_mass.size
+    m = pa.shape[0]
+    x = np.full(npm, args.hub_radius)
+    y = np.zeros(npm)
+    xc = np.zeros(npm)
+    yc = np.zeros(npm)
+    jx = np.zeros((npm, n))
+    jy = np.zeros((npm, n))
+    for i in range(m):
+        a = 0.0
+        e = 0.0
+        ad = 0.0
+        ed = 0.0
+        for j in range(na):
+            a += pa[i, j] * q[j]
+            ad += pa[i, j] * qd[j]
+        for j in range(ne):
+            e += pe[i, j] * q[na + j]
+            ed += pe[i, j] * qd[na + j]
+        if kind == EXACT:
+            ca, sa = math.cos(a), math.sin(a)
+            st = 1.0 + e
+            fx, fy, fxa, fxe, fya, fye = st * ca, st * sa, -st * sa, ca, st * ca, sa
+            fxaa, fxae, fyaa, fyae = -st * ca, -sa, -st * sa, ca
+        elif kind == HYBRID:
+            fx, fy, fxa, fxe, fya, fye = 1.0 + e - 0.5 * a * a, a, -a, 1.0, 1.0, 0.0
+            fxaa, fxae, fyaa, fyae = -1.0, 0.0, 0.0, 0.0
+        else:
+            fx, fy, fxa, fxe, fya, fye = 1.0 + e, a, 0.0, 1.0, 1.0, 0.0
+            fxaa, fxae, fyaa, fyae = 0.0, 0.0, 0.0, 0.0
+        for p in range(npm):
+            r = rows[p, i]
+            if r == 0.0:     # a node beyond s_p
+                continue
+            x[p] += r * fx
+            y[p] += r * fy
+            xc[p] += r * (fxaa * ad + 2.0 * fxae * ed) * ad
+            yc[p] += r * (fyaa * ad + 2.0 * fyae * ed) * ad
+            for j in range(na):
+                jx[p, j] += r * fxa * pa[i, j]
+                jy[p, j] += r * fya * pa[i, j]
+            for j in range(ne):
+                jx[p, na + j] += r * fxe * pe[i, j]
+                jy[p, na + j] += r * fye * pe[i, j]
+    psi = np.zeros(npm)
+    psid = np.zeros(npm)
+    xd = np.zeros(npm)
+    yd = np.zeros(npm)
+    for p in range(npm):
+        for j in range(n):
+            psi[p] += prow[p, j] * q[j]
+            psid[p] += prow[p, j] * qd[j]
+        d = args.pm_offset[p]
+        co, si = math.cos(psi[p]), math.sin(psi[p])
+        x[p] += d * co
+        y[p] += d * si
+        xc[p] -= d * co * psid[p] * psid[p]
+        yc[p] -= d * si * psid[p] * psid[p]
+        for j in range(n):
+            jx[p, j] -= d * si * prow[p, j]
+            jy[p, j] += d * co * prow[p, j]
+            xd[p] += jx[p, j] * qd[j]
+            yd[p] += jy[p, j] * qd[j]
+    return x, y, jx, jy, xd, yd, xc, yc, psi, psid
+
+
+@njit(cache=True)
+def _add_point_masses(args, q, qd, w, mass, h):
+    """The point masses' terms of ``mass`` and ``h``, added in place: compiled twin of
+    ``Model._add_point_masses`` (M += m L_c^T L_c + J (1, Psi)^T (1, Psi), h += m L_c^T b_c)."""
+    npm = args.pm_mass.size
+    if npm == 0:
+        return
+    n = args.n
+    x, y, jx, jy, xd, yd, xc, yc, _, _ = _point_mass_kinematics(args, q, qd)
+    prow = args.pm_psi
+    for p in range(npm):
+        mp, jp = args.pm_mass[p], args.pm_inertia[p]
+        bx = xc[p] - 2.0 * w * yd[p] - w * w * x[p]
+        by = yc[p] + 2.0 * w * xd[p] - w * w * y[p]
+        mass[0, 0] += mp * (x[p] * x[p] + y[p] * y[p]) + jp
+        h[0] += mp * (x[p] * by - y[p] * bx)
+        for a in range(n):
+            cpl = mp * (x[p] * jy[p, a] - y[p] * jx[p, a]) + jp * prow[p, a]
+            mass[0, 1 + a] += cpl
+            mass[1 + a, 0] += cpl
+            h[1 + a] += mp * (bx * jx[p, a] + by * jy[p, a])
+            for b in range(n):
+                mass[1 + a, 1 + b] += mp * (jx[p, a] * jx[p, b] + jy[p, a] * jy[p, b]) + jp * prow[p, a] * prow[p, b]
+
+
+@njit(cache=True)
+def _point_mass_root_loads(args, q, qd, thd, thdd, qdd):
+    r"""The point masses' inertial forces summed at the root: (sum m a_x, sum m a_y, moment about the root).
+
+    :math:`a = J_c\ddot q + b_c + \ddot\theta(-y_c, x_c)` (floating components); the moment
+    :math:`\sum m((x_c - r_0)a_y - y_ca_x) + J(\ddot\theta + \Psi_p\ddot q)` (docs/model.md §3.8).
+    """
+    npm = args.pm_mass.size
+    fx = 0.0
+    fy = 0.0
+    mom = 0.0
+    if npm == 0:
+        return fx, fy, mom
+    x, y, jx, jy, xd, yd, xc, yc, _, _ = _point_mass_kinematics(args, q, qd)
+    for p in range(npm):
+        ax = xc[p] - 2.0 * thd * yd[p] - thdd * y[p] - thd * thd * x[p]
+        ay = yc[p] + 2.0 * thd * xd[p] + thdd * x[p] - thd * thd * y[p]
+        psidd = 0.0
+        for j in range(args.n):
+            ax += jx[p, j] * qdd[j]
+            ay += jy[p, j] * qdd[j]
+            psidd += args.pm_psi[p, j] * qdd[j]
+        mp = args.pm_mass[p]
+        fx += mp * ax
+        fy += mp * ay
+        mom += mp * ((x[p] - args.hub_radius) * ay - y[p] * ax) + args.pm_inertia[p] * (thdd + psidd)
+    return fx, fy, mom
 
 
 @njit(cache=True)
@@ -547,6 +685,8 @@ def outputs(args, extra, t, states, drive):
         moment = ((x - r0) * ay - yy * ax) @ mw
         if rot_nodes.size:
             moment += (thdd + extra.psi_map @ qdd) @ rot_nodes
+        pfx, pfy, pmom = _point_mass_root_loads(args, q, qd, thd, thdd, qdd)
+        moment += pmom
         v = np.empty(n + 1)
         v[0] = thd
         v[1:] = qd
@@ -557,8 +697,8 @@ def outputs(args, extra, t, states, drive):
         out[i, 3] = tip[0] - r0 - extra.length
         out[i, 4] = tip[1]
         out[i, 5] = tau
-        out[i, 6] = -(ax @ mw)
-        out[i, 7] = -(ay @ mw)
+        out[i, 6] = -(ax @ mw) - pfx
+        out[i, 7] = -(ay @ mw) - pfy
         out[i, 8] = -moment
         out[i, 9] = extra.ei0 * (extra.psi_slope_root @ q)
         out[i, 10] = 0.5 * (v @ mv)

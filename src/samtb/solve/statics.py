@@ -88,6 +88,8 @@ def relative_rest_tangent(model: Model, q: np.ndarray, speed: float):
     hess[na:nt, :na] += cross.T
     tangent = np.array(model.stiffness, dtype=float)
     tangent[:nt, :nt] -= speed * speed * hess
+    if model.point_masses:     # their share of V, 1/2 sum m |c|^2 (docs/model.md §3.8)
+        tangent -= speed * speed * model.point_mass_centrifugal_hessian(q)
     return h[1:], tangent, kin, mass
 
 
