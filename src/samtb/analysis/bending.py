@@ -156,6 +156,7 @@ def bending_problem(
     rotary_inertia: bool | None = None,
     elements: int | None = None,
     points: int | None = None,
+    point_masses=(),
 ) -> BendingProblem:
     r"""Assemble the bending problem of ``beam`` on ``hub`` (paper eqs. 28–30; see the module docstring).
 
@@ -163,7 +164,8 @@ def bending_problem(
     time model: theory "euler-bernoulli" or "timoshenko", basis size, basis, rotary inertia and
     quadrature). Without ``options`` the keywords ``theory``, ``modes``, ``basis``,
     ``rotary_inertia``, ``elements``, ``points`` give it, each defaulting to
-    :data:`BENDING_DEFAULTS`. The problem is built from the time model
+    :data:`BENDING_DEFAULTS`. ``point_masses`` are :class:`~samtb.model.attachments.PointMass` objects on the
+    beam (docs/model.md §3.8). The problem is built from the time model
     (:func:`bending_problem_from_model` of :func:`~samtb.model.equations.build_model`).
     """
     given = {k: v for k, v in dict(theory=theory, modes=modes, basis=basis, rotary_inertia=rotary_inertia,
@@ -172,7 +174,42 @@ def bending_problem(
         options = replace(BENDING_DEFAULTS, **given)
     elif given:
         raise TypeError(f"bending_problem: give either options or the keywords {sorted(given)}, not both")
-    return bending_problem_from_model(build_model(beam, hub, options), plane)
+    return bending_problem_from_model(build_model(beam, hub, options, point_masses=point_masses), plane)
+
+
+def _add_point_masses(model: Model, plane: str, idx: np.ndarray, mass: np.ndarray, k2: np.ndarray) -> None:
+    r"""The point masses' share of the bending problem, added in place (docs/model.md §3.8, §6).
+
+    A point mass :math:`(m, J, d)` at :math:`s_p` moves transversely by :math:`u = w(s_p) + d\,\psi_p`
+    (its centre, linearised) and turns with the section, :math:`\psi_p`; its centre lies at radius
+    :math:`R_c = r_0 + s_p + d`. From :math:`T = 	frac12 m\dot u^2 + 	frac12 J\dot\psi_p^2` and the
+    quadratic part of its centrifugal potential :math:`-	frac12 m\Omega^2 x_c^2`, with
+    :math:`x_c = r_0 + s_p - 	frac12\int_0^{s_p} w'^2 + d\cos\psi_p`:
+
+    * mass :math:`m\,u^Tu + J\,\psi_p^T\psi_p`;
+    * stiffening :math:`m\Omega^2R_c` added to :math:`\hat N(s)` for :math:`s < s_p`, and
+      :math:`m\Omega^2R_c\,d\,\psi_p^T\psi_p` (the offset arm's own foreshortening);
+    * chordwise: the in-plane softening :math:`-m\Omega^2u^Tu` (from :math:`-	frac12 m\Omega^2 y_c^2`);
+    * flapwise: :math:`-\Omega^2J\psi_p^T\psi_p`, the term of the sections' :math:`ho I` (module
+      docstring), the body's inertia about the flap axis taken as :math:`J` like a section's.
+    """
+    if not model.point_masses:
+        return
+    na = model.n_alpha
+    pa = model.phi_alpha
+    r0 = model.hub.radius
+    for p, row, psi in zip(model.point_masses, model.point_mass_rows, model.point_mass_psi[:, idx]):
+        u = np.zeros(idx.size)
+        u[:na] = row @ pa                          # w(s_p) = int_0^{s_p} alpha
+        u += p.offset * psi
+        radius = r0 + p.position + p.offset
+        mass += p.mass * np.outer(u, u) + p.moment_of_inertia * np.outer(psi, psi)
+        k2[:na, :na] += p.mass * radius * (pa.T @ (row[:, None] * pa))   # N-hat += m R_c on s < s_p
+        k2 += p.mass * radius * p.offset * np.outer(psi, psi)
+        if plane == "chordwise":
+            k2 -= p.mass * np.outer(u, u)
+        else:
+            k2 -= p.moment_of_inertia * np.outer(psi, psi)
 
 
 def bending_problem_from_model(model: Model, plane: str = "chordwise") -> BendingProblem:
@@ -194,7 +231,7 @@ def bending_problem_from_model(model: Model, plane: str = "chordwise") -> Bendin
     plane_beam = model.beam.in_plane(plane)
     if plane_beam is not model.beam:
         # a table with its own flapwise_bending_stiffness: the same discretisation with that stiffness
-        model = build_model(plane_beam, model.hub, opts)
+        model = build_model(plane_beam, model.hub, opts, point_masses=model.point_masses)
     quad = model.quadrature
     xi, wq, cum = quad.xi, quad.weights, quad.cumulative
     beam, hub = model.beam, model.hub
@@ -227,6 +264,7 @@ def bending_problem_from_model(model: Model, plane: str = "chordwise") -> Bendin
         mass += r
         if plane == "flapwise":
             k2 -= r                                # -Omega^2 int rho I psi_r^2 (Banerjee 2001)
+    _add_point_masses(model, plane, idx, mass, k2)
 
     xs = shape_grid()
     pts, wts = gauss_on_prefix(xs, model.quadrature_points_for_shape)

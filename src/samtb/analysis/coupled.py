@@ -106,10 +106,32 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady")
     ax, tr = np.zeros((n, n)), np.zeros((n, n))
     ax[:nt, :nt] = jx.T @ wjx
     tr[:nt, :nt] = jy.T @ wjy
+    rot = np.array(model.rot_mass, dtype=float)
+    _add_point_mass_parts(model, q, speed, g, ax, tr, rot)
     return Linearisation(speed=speed, q_ref=q, reference=reference, mass=mass[1:, 1:], stiffness=symmetric_part(kt),
                          gyroscopic=g, axial_mass=ax, transverse_mass=tr,
-                         rotary_mass=np.array(model.rot_mass, dtype=float), residual=r,
+                         rotary_mass=rot, residual=r,
                          damping=model.retardation_time * np.array(model.stiffness, dtype=float))
+
+
+def _add_point_mass_parts(model: Model, q: np.ndarray, speed: float, g, ax, tr, rot) -> None:
+    r"""The point masses' share of :math:`G` and of the split mass, added in place (docs/model.md §3.8).
+
+    As for a beam node: :math:`G \mathrel{+}= 2\Omega\,m(J_y^TJ_x - J_x^TJ_y)` with the Jacobians of the
+    centres (:meth:`~samtb.model.equations.Model.point_mass_kinematics`), axial :math:`mJ_x^TJ_x`,
+    transverse :math:`mJ_y^TJ_y` and rotary :math:`J\,\Psi_p^T\Psi_p`; their stiffness is in the tangent
+    (:func:`samtb.solve.statics.relative_rest_tangent`).
+    """
+    if not model.point_masses:
+        return
+    p = model.point_mass_kinematics(q)
+    mp = np.array([pm.mass for pm in model.point_masses], float)
+    jp = np.array([pm.moment_of_inertia for pm in model.point_masses], float)
+    wjx, wjy = mp[:, None] * p.jx, mp[:, None] * p.jy
+    g += 2.0 * speed * (p.jy.T @ wjx - p.jx.T @ wjy)
+    ax += p.jx.T @ wjx
+    tr += p.jy.T @ wjy
+    rot += model.point_mass_psi.T @ (jp[:, None] * model.point_mass_psi)
 
 
 @dataclass(frozen=True)
