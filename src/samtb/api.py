@@ -14,7 +14,7 @@ def model_of(case: Case) -> Model:
     """The discretised model of ``case`` (its beam, hub and ``[model]`` options)."""
     if case.beam is None:
         raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
-    return build_model(case.beam, case.hub, case.options)
+    return build_model(case.beam, case.hub, case.options, point_masses=case.point_masses)
 
 
 def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:

@@ -117,6 +117,7 @@ class CaseSystem:
     speed_scale: float
     frequency_scale: float
     speeds: tuple
+    point_masses: tuple = ()      # PointMass (docs/model.md §3.8), a dimensional case's [[point_mass]]
 
     @property
     def rotary_inertia(self) -> bool:
@@ -139,7 +140,8 @@ def case_system(case, model: str = "bending") -> CaseSystem:
     if case.beam is None:
         raise CaseError("beam", None, "a frequency analysis needs a [beam] or a [dimensionless] table")
     speeds = tuple(case.vibration.speeds) if case.vibration is not None else (0.0,)
-    return CaseSystem(case.name, case.beam, case.hub, opts, False, 1.0, 1.0, speeds)
+    return CaseSystem(case.name, case.beam, case.hub, opts, False, 1.0, 1.0, speeds,
+                      tuple(getattr(case, "point_masses", ())))
 
 
 def case_speeds(system: CaseSystem, speeds=None) -> np.ndarray:
@@ -152,7 +154,7 @@ def case_speeds(system: CaseSystem, speeds=None) -> np.ndarray:
 
 def case_model(system: CaseSystem) -> Model:
     """The time model of a resolved case: the one discretisation every vibration model is built from."""
-    return build_model(system.beam, system.hub, system.options)
+    return build_model(system.beam, system.hub, system.options, point_masses=system.point_masses)
 
 
 def case_bending_problem(system: CaseSystem, model: str) -> BendingProblem:

@@ -90,6 +90,8 @@ def register(main):
         case = load_case(case_file)
         if case.beam is None:
             raise CaseError("beam", None, "a cross-check needs a [beam] table")
+        if case.point_masses:
+            raise CaseError("point_mass", "[[point_mass]]", "the Exudyn cross-check does not model point masses yet")
         if case.motion is None or case.simulation is None:
             raise CaseError("motion" if case.motion is None else "simulation", None,
                             "a cross-check needs [motion] and [simulation] tables")

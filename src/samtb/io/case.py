@@ -26,6 +26,7 @@ Schema (SI units; see README and ``examples/``)::
     [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
     [vibration]  speeds (rad/s) for the frequency analysis of a dimensional case
     [damping]    retardation_time (s) | ratio, mode: Kelvin–Voigt structural damping
+    [[point_mass]]  position, mass, moment_of_inertia, offset: point masses on the beam (an array of tables)
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from samtb.common.errors import MISSING, CaseError
 
+from samtb.model.attachments import PointMass
 from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
 from samtb.model.bases import BASES
@@ -206,6 +208,15 @@ class DampingIn(_Strict):
     mode: Annotated[int, Field(ge=1)] = 1
 
 
+class PointMassIn(_Strict):
+    """One ``[[point_mass]]`` table (docs/case-files.md): m from the root, kg, kg m^2, m."""
+
+    position: Positive
+    mass: Positive
+    moment_of_inertia: NonNegative = 0.0
+    offset: NonNegative = 0.0
+
+
 @dataclass(frozen=True)
 class Damping:
     """The structural damping of a case (docs/model.md §3.7): the Kelvin–Voigt retardation time
@@ -235,7 +246,8 @@ class Damping:
 
 _MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
-_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping")
+_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping",
+           "point_mass")
 
 
 @dataclass(frozen=True)
@@ -264,6 +276,7 @@ class Case:
     vibration: VibrationIn | None = None
     data: dict = field(default_factory=dict, repr=False)
     damping: Damping | None = None
+    point_masses: tuple = ()        # PointMass, from the [[point_mass]] tables
 
 
 def _fmt_loc(prefix: str, loc) -> str:
@@ -449,14 +462,15 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
                 beam.properties(_probe_points())
             except ValueError as exc:
                 raise CaseError("material", data["material"], str(exc)) from None
+    point_masses = _point_masses(data["point_mass"], beam, dimensionless) if "point_mass" in data else ()
     damping = None
     if "damping" in data:
-        damping = _damping(_parse(DampingIn, data["damping"], "damping"), beam, hub, options)
+        damping = _damping(_parse(DampingIn, data["damping"], "damping"), beam, hub, options, point_masses)
         options = replace(options, retardation_time=damping.retardation_time)
     if "motion" in data:
         motion = _motion(data["motion"])
         if isinstance(motion, Slew) and data["motion"].get("shaper") is not None:
-            motion = _shaped(motion, data["motion"], beam, hub, options)
+            motion = _shaped(motion, data["motion"], beam, hub, options, point_masses)
     if "simulation" in data:
         s = _parse(SimulationIn, data["simulation"], "simulation")
         if s.output_step > s.duration:
@@ -464,10 +478,30 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         tol = Tolerances(rtol=s.rtol, atol_slope=s.atol_slope, atol_strain=s.atol_strain)
         sim = SimulationSettings(s.duration, s.output_step, tol, s.method, s.max_step or math.inf, s.engine)
     return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
-                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping)
+                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping,
+                point_masses=point_masses)
 
 
-def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
+def _point_masses(tables, beam, dimensionless) -> tuple:
+    """The :class:`~samtb.model.attachments.PointMass` objects of the ``[[point_mass]]`` array (keys ``point_mass[i]``,
+    i from 0 in file order), each checked on the beam: 0 < position <= beam.length."""
+    if not isinstance(tables, list):
+        raise CaseError("point_mass", tables, "must be an array of tables ([[point_mass]])")
+    if dimensionless is not None or beam is None:
+        raise CaseError("point_mass", "[[point_mass]]", "needs a dimensional case ([beam] and [material], "
+                        "no [dimensionless])")
+    out = []
+    for i, table in enumerate(tables):
+        key = f"point_mass[{i}]"
+        p = _parse(PointMassIn, table, key)
+        if p.position > beam.length:
+            raise CaseError(f"{key}.position", p.position, f"must be <= beam.length ({beam.length}): "
+                            "the point lies beyond the tip")
+        out.append(PointMass(p.position, p.mass, p.moment_of_inertia, p.offset))
+    return tuple(out)
+
+
+def _damping(d: DampingIn, beam, hub, options: ModelOptions, point_masses=()) -> Damping:
     """The retardation time of ``[damping]``: given, or eta = 2 zeta / omega_k (stiffness-proportional damping
     gives mode k the ratio zeta_k = eta omega_k / 2) with omega_k of the non-rotating bending problem."""
     if beam is None:
@@ -483,7 +517,8 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
 
     # the bending of the case's discretisation; the comparison kinematics bend as Euler–Bernoulli beams
     theory = options.theory if options.theory in ("timoshenko", "euler-bernoulli") else "euler-bernoulli"
-    problem = bending_problem_from_model(build_model(beam, hub, replace(options, theory=theory)))
+    problem = bending_problem_from_model(build_model(beam, hub, replace(options, theory=theory),
+                                                     point_masses=point_masses))
     if d.mode > problem.size:
         raise CaseError("damping.mode", d.mode, f"must lie in 1..{problem.size} (the bending modes of the basis; "
                         "raise [model] modes for more)")
@@ -491,7 +526,7 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
     return Damping(2.0 * d.ratio / omega, float(d.ratio), int(d.mode), omega)
 
 
-def _shaped(motion: Slew, table: dict, beam, hub, options: ModelOptions) -> Slew:
+def _shaped(motion: Slew, table: dict, beam, hub, options: ModelOptions, point_masses=()) -> Slew:
     """The slew with its ``[motion] shaper``: at ``shaper_frequency``, or else at the natural frequency of the
     case's first flexible mode, the model linearised at rest (hub held, speed 0; docs/model.md §5)."""
     name, zeta = table["shaper"], float(table.get("shaper_damping", 0.0))
@@ -502,7 +537,8 @@ def _shaped(motion: Slew, table: dict, beam, hub, options: ModelOptions) -> Slew
         from samtb.analysis.coupled import coupled_modes, linearise   # io comes after analysis
         from samtb.model.equations import build_model
 
-        modes = coupled_modes(linearise(build_model(beam, hub, options), 0.0, reference="undeformed"), 1)
+        modes = coupled_modes(linearise(build_model(beam, hub, options, point_masses=point_masses), 0.0,
+                                        reference="undeformed"), 1)
         omega = float(modes.natural_frequencies[0])
     try:
         return replace(motion, shaper=shaper(name, float(omega), zeta))
@@ -552,7 +588,8 @@ TABLE_KINDS: dict[str, tuple[str, ...]] = {"material": tuple(_MATERIALS), "motio
 DEFAULT_KINDS: dict[str, str | None] = {"material": "homogeneous", "motion": None}
 
 _SINGLE_TABLES = {"hub": HubIn, "beam": BeamIn, "model": ModelIn, "simulation": SimulationIn,
-                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn}
+                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn,
+                  "point_mass": PointMassIn}
 _KIND_MODELS = {"material": _MATERIALS, "motion": _MOTIONS}
 #: Free-form tables validated later with one of these models (``motion.torque``: see :func:`_motion`).
 _LATE_MODELS = {"torque": (PulseIn, TorqueTableIn)}
