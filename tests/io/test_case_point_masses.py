@@ -108,3 +108,18 @@ def test_simulate_and_bad_case_exit_codes(tmp_path):
     assert r.exit_code == 2
     lines = [ln for ln in (r.stderr if hasattr(r, "stderr") else r.output).splitlines() if ln.strip()]
     assert len(lines) == 1 and "point_mass[0].mass = -5.4" in lines[0]
+
+
+def test_campbell_command_takes_the_tip_mass(tmp_path):
+    """samtb campbell of the tip-mass case: its first branch at speed 0 is the tip-mass frequency (as above)."""
+    case = tmp_path / "tip.toml"
+    case.write_text(BASE + TIP)
+    png, table = tmp_path / "c.png", tmp_path / "c.csv"
+    r = CliRunner().invoke(main, ["campbell", str(case), "--model", "flapwise", "--count", "2", "--speeds", "0:20:3",
+                                  "-o", str(png), "--csv", str(table), "-q"])
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader(table.open()))
+    expected = 1.24791741 ** 2 * np.sqrt(70e9 * 8e-8 / (2700.0 * 1e-3 * 2.0**4))
+    first = [row for row in rows if float(row[next(k for k in row if k.startswith("speed"))]) == 0.0]
+    values = [float(v) for row in first for k, v in row.items() if k.startswith("frequency") or k.startswith("branch")]
+    assert any(abs(v / expected - 1) < 1e-5 for v in values), rows[:3]
