@@ -123,3 +123,16 @@ def test_campbell_command_takes_the_tip_mass(tmp_path):
     first = [row for row in rows if float(row[next(k for k in row if k.startswith("speed"))]) == 0.0]
     values = [float(v) for row in first for k, v in row.items() if k.startswith("frequency") or k.startswith("branch")]
     assert any(abs(v / expected - 1) < 1e-5 for v in values), rows[:3]
+
+
+def test_keys_are_documented():
+    """docs/case-files.md's [[point_mass]] section lists every key of the schema (its table rows name them bare)."""
+    from pathlib import Path
+
+    from samtb.io.case import PointMassIn
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "case-files.md").read_text()
+    section = doc[doc.index("## `[[point_mass]]`"):]
+    section = section[: section.index("\n## ")]
+    for name in PointMassIn.model_fields:
+        assert f"| `{name}` |" in section, name
