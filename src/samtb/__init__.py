@@ -25,6 +25,7 @@ from samtb.common.errors import CaseError, SimulationError  # noqa: E402
 from samtb.io.case import Case, case_from_dict, load_case  # noqa: E402
 from samtb.model.beam import Beam, Hub  # noqa: E402
 from samtb.model.equations import Model, ModelOptions, build_model  # noqa: E402
+from samtb.model.loads import Loads  # noqa: E402
 from samtb.model.materials import FunctionMaterial, Homogeneous, Polynomial, PowerLaw  # noqa: E402
 from samtb.model.motion import CallableMotion, ConstantSpeed, FreeHub, SpinUp, TabulatedMotion  # noqa: E402
 from samtb.model.sections import FunctionSection, TabulatedSection, TaperedSection  # noqa: E402
@@ -37,3 +38,4 @@ __all__ = [
     "Polynomial", "PowerLaw", "Model", "ModelOptions", "build_model", "CallableMotion", "ConstantSpeed",
     "FreeHub", "SpinUp", "TabulatedMotion", "SimulationResult", "FunctionSection", "TabulatedSection", "TaperedSection",
 ]
+__all__ += ["Loads"]

@@ -21,7 +21,7 @@ from samtb.analysis.shapes import symmetric_part
 from samtb.common.errors import CaseError
 from samtb.model.equations import Model, _integrands
 from samtb.model.quadrature import gauss_on_prefix
-from samtb.solve.statics import StaticError, relative_rest_tangent, steady_state
+from samtb.solve.statics import StaticError, loaded_rest_tangent, relative_rest_tangent, steady_state
 
 __all__ = ["Linearisation", "steady_state_newton", "linearise", "CoupledModes", "coupled_modes", "mac_matrix",
            "CoupledProblem"]
@@ -62,15 +62,20 @@ class Linearisation:
         return self.damping is not None and bool(np.any(self.damping))
 
 
-def steady_state_newton(model: Model, speed: float, q0=None, tol: float = 1e-13, max_iter: int = 30) -> np.ndarray:
-    """:func:`samtb.solve.statics.steady_state` (Newton with the analytic tangent), failing as a one-line ValueError."""
+def steady_state_newton(model: Model, speed: float, q0=None, tol: float = 1e-13, max_iter: int = 30, *,
+                        theta: float = 0.0) -> np.ndarray:
+    """:func:`samtb.solve.statics.steady_state` (Newton with the analytic tangent), failing as a one-line ValueError.
+
+    With loads (``model.loads``) the equilibrium under them at hub angle ``theta`` [rad] (docs/model.md §3.8)."""
     try:
+        if model.loads.active:
+            return steady_state(model, speed, q0=q0, tol=tol, max_iter=max_iter, theta=theta)
         return steady_state(model, speed, q0=q0, tol=tol, max_iter=max_iter)
     except StaticError as exc:
         raise ValueError(str(exc)) from None   # the command line reports it as one line
 
 
-def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady") -> Linearisation:
+def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady", *, theta: float = 0.0) -> Linearisation:
     r"""Linearise :meth:`Model.mass_and_bias` about a state of relative rest at hub speed ``speed`` (held).
 
     The equations :math:`\mathcal M_{qq}\ddot q + \mathcal M_{q\theta}\ddot\theta + h_q(q,\dot q,\dot\theta) = 0`
@@ -88,6 +93,13 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady")
     stiffening of the undeformed geometry and drops every O(:math:`\varepsilon_s`)
     change of geometry by the steady stretch: the linear model of Yoo & Shin
     (1998) and Hamza-Cherif & Houmat (2004).
+
+    Gravity and external loads (``model.loads``, docs/model.md §3.8): the reference is the equilibrium
+    under them at hub angle ``theta`` [rad] (the constant loads at t = 0) and ``K`` adds the load stiffness
+    :math:`-\partial Q_q/\partial q` (:func:`samtb.model.loads.load_stiffness`): the geometric stiffness of
+    gravity's pre-stress and, for a follower force, its non-symmetric circulatory part, which is kept
+    (``K`` is then not symmetric). At speed under gravity the state is not a steady one (gravity turns
+    in the floating frame): the linearisation is then the one frozen at the angle ``theta``.
     """
     if reference not in REFERENCES:
         raise CaseError("reference", reference, f"must be one of {REFERENCES}")
@@ -95,8 +107,13 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady")
     if reference == "undeformed":
         q = np.zeros(model.n)
     else:
-        q = steady_state_newton(model, speed) if q_ref is None else np.asarray(q_ref, float)
-    r, kt, kin, mass = relative_rest_tangent(model, q, speed)
+        q = steady_state_newton(model, speed, theta=theta) if q_ref is None else np.asarray(q_ref, float)
+    loads = model.loads
+    if loads.active:
+        r, kt, kin, mass = loaded_rest_tangent(model, q, speed, theta, 0.0)
+    else:
+        r, kt, kin, mass = relative_rest_tangent(model, q, speed)
+    circulatory = loads.active and loads.tip_force_frame == "follower" and any(loads.tip_force)
     nt, n = model.n_translational, model.n
     mw = model.node_mass
     jx, jy = kin.jx, kin.jy
@@ -106,7 +123,8 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady")
     ax, tr = np.zeros((n, n)), np.zeros((n, n))
     ax[:nt, :nt] = jx.T @ wjx
     tr[:nt, :nt] = jy.T @ wjy
-    return Linearisation(speed=speed, q_ref=q, reference=reference, mass=mass[1:, 1:], stiffness=symmetric_part(kt),
+    return Linearisation(speed=speed, q_ref=q, reference=reference, mass=mass[1:, 1:],
+                         stiffness=kt if circulatory else symmetric_part(kt),
                          gyroscopic=g, axial_mass=ax, transverse_mass=tr,
                          rotary_mass=np.array(model.rot_mass, dtype=float), residual=r,
                          damping=model.retardation_time * np.array(model.stiffness, dtype=float))

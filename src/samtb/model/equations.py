@@ -76,6 +76,7 @@ import scipy.linalg
 
 from samtb.model.bases import FieldBases, field_bases
 from samtb.model.beam import Beam, Hub
+from samtb.model.loads import Loads
 from samtb.model.quadrature import AxialQuadrature, gauss_elements, quadrature_rule
 
 __all__ = ["ModelOptions", "Model", "Kinematics", "build_model", "THEORIES", "KINEMATICS"]
@@ -199,6 +200,7 @@ class Model:
     rot_mass: np.ndarray           # (n, n) int rho I Psi^T Psi
     rot_coupling: np.ndarray       # (n,) int rho I Psi
     rot_hub: float                 # int rho I
+    loads: Loads = Loads()         # gravity and external loads (docs/model.md §3.8); default: none
 
     # ----------------------------------------------------------------- layout
     @property
@@ -325,17 +327,32 @@ class Model:
         h[..., 1 : nt + 1] += (bx[..., None, :] @ wjx + by[..., None, :] @ wjy)[..., 0, :]
         return mass, h
 
-    def accelerations_prescribed(self, q, qd, theta_dot, theta_ddot):
-        """q_ddot and the driving torque [N m] for a prescribed hub motion."""
+    def load_forces(self, q, theta: float, t: float) -> np.ndarray:
+        """Generalised forces (n+1,) of gravity and the external loads at (q, theta, t), hub row first
+        (:func:`samtb.model.loads.generalised_forces`; docs/model.md §3.8): they join the right-hand side,
+        ``M a + h = (tau, 0) + Q``."""
+        from samtb.model.loads import generalised_forces
+
+        terms = generalised_forces(self, q, theta, t)
+        return terms.gravity + terms.explicit
+
+    def accelerations_prescribed(self, q, qd, theta_dot, theta_ddot, forces=None):
+        """q_ddot and the driving torque [N m] for a prescribed hub motion (``forces``: the generalised
+        load forces of :meth:`load_forces`, or None)."""
         mass, h = self.mass_and_bias(q, qd, theta_dot)
+        if forces is not None:
+            h = h - forces
         rhs = -h[1:] - mass[1:, 0] * theta_ddot
         qdd = scipy.linalg.solve(mass[1:, 1:], rhs, assume_a="pos", check_finite=False)
         torque = mass[0, 0] * theta_ddot + mass[0, 1:] @ qdd + h[0]
         return qdd, torque
 
-    def accelerations_free(self, q, qd, theta_dot, torque):
-        """(theta_ddot, q_ddot) for a free hub driven by ``torque`` [N m]."""
+    def accelerations_free(self, q, qd, theta_dot, torque, forces=None):
+        """(theta_ddot, q_ddot) for a free hub driven by ``torque`` [N m] (``forces``: as
+        :meth:`accelerations_prescribed`)."""
         mass, h = self.mass_and_bias(q, qd, theta_dot)
+        if forces is not None:
+            h = h - forces
         rhs = -h
         rhs[0] += torque
         acc = scipy.linalg.solve(mass, rhs, assume_a="pos", check_finite=False)
@@ -405,8 +422,14 @@ class Model:
         return quadrature_rule(self.options.modes).prefix_points
 
 
-def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions()) -> Model:
-    """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear."""
+def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions(), *,
+                loads: Loads = Loads()) -> Model:
+    """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear.
+
+    ``loads``: gravity and external loads (:class:`samtb.model.loads.Loads`, docs/model.md §3.8); the
+    default, no load, leaves the model as it was."""
+    if not isinstance(loads, Loads):
+        raise TypeError(f"loads must be a samtb.model.loads.Loads, got {type(loads).__name__}")
     opts = options
     bases = field_bases(opts.basis, opts.theory, int(opts.modes))
     if opts.theory == "timoshenko" and not beam.has_shear_stiffness:
@@ -516,5 +539,5 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     return Model(
         beam=beam, hub=hub, options=opts, bases=bases, quadrature=quad,
         n_alpha=na, n_epsilon=ne, n_condensed=nc, condensed_dynamic=dynamic_c,
-        properties_at_nodes=props, rot_hub=rot_hub, **arrays,
+        properties_at_nodes=props, rot_hub=rot_hub, loads=loads, **arrays,
     )

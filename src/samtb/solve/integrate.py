@@ -46,6 +46,7 @@ import scipy.linalg
 from scipy.integrate import Radau, BDF
 
 from samtb.common.errors import SimulationError
+from samtb.model.loads import generalised_forces
 from samtb.solve import kernels, radau
 from samtb.model.equations import Model
 from samtb.model.motion import ConstantSpeed, FreeHub, Motion, Slew
@@ -121,7 +122,21 @@ def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.
     force = kin.jy.T @ (acc * load) + kin.jx.T @ (speed**2 * load)
     full = np.zeros(n)
     full[: model.n_translational] = force
+    if model.loads.active:
+        full += _load_scale(model, motion, duration)
     return np.linalg.solve(model.stiffness, full), mass
+
+
+def _load_scale(model: Model, motion: Motion, duration: float) -> np.ndarray:
+    """The largest |Q_q| of the loads at the undeformed state over the run (41 samples), per coordinate."""
+    zero = np.zeros(model.n)
+    kin = model.kinematics(zero, zero)
+    out = np.zeros(model.n)
+    for t in np.linspace(0.0, duration, 41):
+        theta = motion.initial_angle if isinstance(motion, FreeHub) else motion(t)[0]
+        terms = generalised_forces(model, zero, float(theta), float(t), kin)
+        out = np.maximum(out, np.abs((terms.gravity + terms.explicit)[1:]))
+    return out
 
 
 def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0) -> float:
@@ -131,6 +146,18 @@ def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolera
     q, mass = _static_response(model, motion, duration)
     k = model.stiffness
     e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0 + 0.5 * qd0 @ mass[1:, 1:] @ qd0, 1e-30)
+    return tol.rtol * tol.fraction * e_ref
+
+
+def _work_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0) -> float:
+    """Absolute tolerance [J] of the external-work state: ``rtol * fraction`` of the larger of the strain
+    energy of the static response (loads included) and the work of the loads' hub moment over one radian."""
+    q, _ = _static_response(model, motion, duration)
+    k = model.stiffness
+    zero = np.zeros(model.n)
+    theta = motion.initial_angle if isinstance(motion, FreeHub) else motion(0.0)[0]
+    hub = abs(float(generalised_forces(model, zero, float(theta), 0.0).explicit[0]))
+    e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0, hub, 1e-30)
     return tol.rtol * tol.fraction * e_ref
 
 
@@ -162,22 +189,32 @@ class _System:
         self.free = isinstance(motion, FreeHub)
         self.n = model.n
         self.nfev = 0
+        self.loaded = model.loads.active
 
     def __call__(self, t, y):
         self.nfev += 1
         n, model = self.n, self.model
+        terms = forces = None
         if self.free:
             th_d = y[n + 1]
             q, qd = y[1 : n + 1], y[n + 2 : 2 * n + 2]
-            thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t))
+            if self.loaded:
+                terms = generalised_forces(model, q, y[0], t)
+                forces = terms.gravity + terms.explicit
+            thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t), forces)
             out = [[th_d], qd, [thdd], qdd]
         else:
             q, qd = y[:n], y[n : 2 * n]
-            _, th_d, th_dd = self.motion(t)
-            qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd)
+            th, th_d, th_dd = self.motion(t)
+            if self.loaded:
+                terms = generalised_forces(model, q, th, t)
+                forces = terms.gravity + terms.explicit
+            qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd, forces)
             out = [qd, qdd]
         if model.retardation_time:
             out.append([model.dissipation_rate(qd)])
+        if self.loaded:   # the external work W (docs/model.md §3.8): Q_explicit . v + dV/dt
+            out.append([terms.explicit[0] * th_d + terms.explicit[1:] @ qd + terms.potential_rate])
         return np.concatenate(out)
 
 
@@ -308,7 +345,9 @@ def simulate_model(
     system = _System(model, motion)
     n = model.n
     if initial_q is None and isinstance(motion, ConstantSpeed) and motion.steady_start:
-        initial_q = steady_state(model, motion.omega)
+        # with loads: the equilibrium at the start angle (exact at rest, quasi-static under gravity at speed)
+        initial_q = (steady_state(model, motion.omega, theta=motion.angle) if model.loads.active
+                     else steady_state(model, motion.omega))
     q0 = np.zeros(n) if initial_q is None else np.asarray(initial_q, float)
     qd0 = np.zeros(n) if initial_q_dot is None else np.asarray(initial_q_dot, float)
     if system.free:
@@ -317,6 +356,8 @@ def simulate_model(
         y0 = np.concatenate([q0, qd0])
     if model.retardation_time:
         y0 = np.append(y0, 0.0)
+    if model.loads.active:
+        y0 = np.append(y0, 0.0)       # the external work W [J]
     if system.free:
         mass0, _ = model.mass_and_bias(q0, qd0, motion.initial_speed)
         d = 1.0 / np.sqrt(np.diag(mass0))
@@ -333,6 +374,8 @@ def simulate_model(
     atol = _atol_vector(model, motion, duration, tolerances)
     if model.retardation_time:
         atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
+    if model.loads.active:
+        atol = np.append(atol, _work_atol(model, motion, duration, tolerances, q0))
     jac_scale = atol / tolerances.rtol
     if method not in _SOLVERS:
         raise ValueError(f"method must be one of {tuple(_SOLVERS)}, got {method!r}")
@@ -360,8 +403,15 @@ def simulate_model(
     t_out = t_eval[: run.filled]
     out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
     # the dissipated energy is the last state of a damped model (see the module docstring)
-    out["dissipated_energy"] = (run.samples[: run.filled, -1].copy() if model.retardation_time
+    d_col = -2 if model.loads.active else -1
+    out["dissipated_energy"] = (run.samples[: run.filled, d_col].copy() if model.retardation_time
                                 else np.zeros(t_out.size))
+    if model.loads.active:   # gravity's potential from the state, the external work from its own state
+        states = np.ascontiguousarray(run.samples[: run.filled], dtype=float)
+        drive = _hub_history(motion, np.ascontiguousarray(t_out, dtype=float), args)
+        out["potential_energy"] = kernels.load_histories(args, np.ascontiguousarray(t_out, dtype=float), states,
+                                                         drive)
+        out["external_work"] = run.samples[: run.filled, -1].copy()
     result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
     if run.failure is not None:
         raise SimulationError(f"simulation stopped at t = {run.t_stop:.6g} s: {run.failure}", run.t_stop, result)

@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from samtb.model.equations import Model
+from samtb.model.loads import FRAMES, TABLE_NAMES, psi_tip_row, table_factor
 from samtb.model.motion import (ConstantSpeed, FreeHub, Slew, SpinUp, _Constant, _SinePulse, constant_speed_law,
                                 sine_pulse_law, slew_law, spin_up_law)
 from samtb.model.shaping import MAX_IMPULSES
@@ -93,6 +94,10 @@ class HubLaw(NamedTuple):
     shifts: tuple = (0.0,) * MAX_IMPULSES
 
 
+_NONE1 = np.zeros(0)
+_NONE2 = np.zeros((0, 2))
+
+
 class KernelArgs(NamedTuple):
     """What the compiled kernels read, by name (a numba-typed record: one compilation per field types).
 
@@ -120,6 +125,17 @@ class KernelArgs(NamedTuple):
     stiffness: np.ndarray
     rot_mass: np.ndarray
     rot_coupling: np.ndarray
+    # gravity and external loads (docs/model.md §3.8, samtb.model.loads); loaded appends the external work W [J]
+    loaded: bool = False
+    gravity: tuple = (0.0, 0.0)              # (gX, gY) [m/s^2], inertial frame
+    tip_force: tuple = (0.0, 0.0)            # (F1, F2) [N] in the frame tip_frame
+    tip_frame: int = 0                       # index in samtb.model.loads.FRAMES
+    tip_moment: float = 0.0                  # [N m]
+    distributed_force: tuple = (0.0, 0.0)    # (q1, q2) [N/m], floating frame
+    node_x0: np.ndarray = _NONE1             # undeformed x of the nodes [m] (the gravity datum)
+    node_length: np.ndarray = _NONE1         # w l of the nodes [m] (the distributed force)
+    psi_tip: np.ndarray = _NONE1             # d psi(l)/dq (n,)
+    load_tables: tuple = (_NONE2,) * 4       # (rows, 2) [t s, factor] of TABLE_NAMES; no rows: factor 1
 
 
 class OutputArgs(NamedTuple):
@@ -184,6 +200,16 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
     cum = model.cumulative
     blocks = np.stack([cum[i * pts : (i + 1) * pts, i * pts : (i + 1) * pts] for i in range(e)])
     weights = cum[-1].reshape(e, pts)
+    loads = model.loads
+    extra = {}
+    if loads.active:
+        extra = dict(loaded=True, gravity=tuple(loads.gravity), tip_force=tuple(loads.tip_force),
+                     tip_frame=FRAMES.index(loads.tip_force_frame), tip_moment=float(loads.tip_moment),
+                     distributed_force=tuple(loads.distributed_force),
+                     node_x0=c(model.hub.radius + model.beam.length * model.quadrature.xi, dtype=float),
+                     node_length=c(model.quadrature.weights * model.beam.length, dtype=float),
+                     psi_tip=c(psi_tip_row(model), dtype=float),
+                     load_tables=tuple(loads.table_array(name) for name in TABLE_NAMES))
     return KernelArgs(
         kinematics=KINEMATICS_CODES[model.kinematics_kind], n_alpha=int(model.n_alpha),
         n_epsilon=int(model.n_epsilon), n=int(model.n), free=isinstance(motion, FreeHub),
@@ -192,7 +218,7 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
         retardation_time=float(model.options.retardation_time), law=hub_law(motion, strict=strict),
         phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
         node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
-        rot_coupling=c(model.rot_coupling),
+        rot_coupling=c(model.rot_coupling), **extra,
     )
 
 
@@ -213,6 +239,7 @@ _spin_up = njit(cache=True)(spin_up_law)
 _constant_speed = njit(cache=True)(constant_speed_law)
 _sine_pulse = njit(cache=True)(sine_pulse_law)
 _slew = njit(cache=True)(slew_law)
+_table_factor = njit(cache=True)(table_factor)
 
 
 @njit(cache=True)
@@ -448,6 +475,116 @@ def _dissipation_rate(args, qd):
 
 
 @njit(cache=True)
+def _tip_jacobian(args, q):
+    """d(x, y)(l)/dq (2, n): the tip row of the cumulative integral (Model.tip_jacobian compiled)."""
+    kind, na, ne, n = args.kinematics, args.n_alpha, args.n_epsilon, args.n
+    pa, pe = args.phi_alpha, args.phi_epsilon
+    e_count, p = args.weights.shape
+    out = np.zeros((2, n))
+    for i in range(pa.shape[0]):
+        w = args.weights[i // p, i % p]
+        a = 0.0
+        e = 0.0
+        for j in range(na):
+            a += pa[i, j] * q[j]
+        for j in range(ne):
+            e += pe[i, j] * q[na + j]
+        if kind == EXACT:
+            ca, sa = math.cos(a), math.sin(a)
+            fxa, fxe, fya, fye = -(1.0 + e) * sa, ca, (1.0 + e) * ca, sa
+        elif kind == HYBRID:
+            fxa, fxe, fya, fye = -a, 1.0, 1.0, 0.0
+        else:
+            fxa, fxe, fya, fye = 0.0, 1.0, 1.0, 0.0
+        for j in range(na):
+            out[0, j] += w * fxa * pa[i, j]
+            out[1, j] += w * fya * pa[i, j]
+        for j in range(ne):
+            out[0, na + j] += w * fxe * pe[i, j]
+            out[1, na + j] += w * fye * pe[i, j]
+    return out
+
+
+@njit(cache=True)
+def _external(args, t, theta, q, x, y, jx, jy, tip):
+    """Compiled twin of :func:`samtb.model.loads.generalised_forces` (the source; docs/model.md §3.8):
+    (gravity forces (n+1,), explicit-load forces (n+1,), resultant (Fx, Fy, M) on the beam about the root
+    point, potential V [J], dV/dt at fixed state [W])."""
+    n, nt = args.n, args.n_alpha + args.n_epsilon
+    m = x.size
+    tabs = args.load_tables
+    fg, rg = _table_factor(tabs[0], t)
+    ff, _ = _table_factor(tabs[1], t)
+    fm, _ = _table_factor(tabs[2], t)
+    fd, _ = _table_factor(tabs[3], t)
+    c, s = math.cos(theta), math.sin(theta)
+    r0 = args.hub_radius
+    grav = np.zeros(n + 1)
+    expl = np.zeros(n + 1)
+    res = np.zeros(3)
+    gx, gy = args.gravity
+    gfx, gfy = c * gx + s * gy, -s * gx + c * gy
+    mw = args.node_mass
+    sx = 0.0
+    sy = 0.0
+    mom = 0.0
+    v1 = 0.0
+    for i in range(m):
+        mx, my = mw[i] * gfx, mw[i] * gfy
+        for a in range(nt):
+            grav[1 + a] += jx[i, a] * mx + jy[i, a] * my
+        grav[0] += x[i] * my - y[i] * mx
+        v1 += -(x[i] * mx + y[i] * my) + gx * mw[i] * args.node_x0[i]
+        sx += mx
+        sy += my
+        mom += (x[i] - r0) * my - y[i] * mx
+    for k in range(n + 1):
+        grav[k] *= fg
+    res[0] += fg * sx
+    res[1] += fg * sy
+    res[2] += fg * mom
+    f1, f2 = ff * args.tip_force[0], ff * args.tip_force[1]
+    moment = fm * args.tip_moment
+    if f1 != 0.0 or f2 != 0.0 or moment != 0.0:
+        jt = _tip_jacobian(args, q)
+        prow = args.psi_tip
+        if args.tip_frame == 0:        # inertial: F_f = R(theta)^T F
+            ffx, ffy = c * f1 + s * f2, -s * f1 + c * f2
+        elif args.tip_frame == 1:      # floating
+            ffx, ffy = f1, f2
+        else:                          # follower: F_f = R(psi(l)) F
+            psi = 0.0
+            for a in range(n):
+                psi += prow[a] * q[a]
+            cp, sp = math.cos(psi), math.sin(psi)
+            ffx, ffy = cp * f1 - sp * f2, sp * f1 + cp * f2
+        for a in range(n):
+            expl[1 + a] += jt[0, a] * ffx + jt[1, a] * ffy + moment * prow[a]
+        xl, yl = tip[0], tip[1]
+        expl[0] += xl * ffy - yl * ffx + moment
+        res[0] += ffx
+        res[1] += ffy
+        res[2] += (xl - r0) * ffy - yl * ffx + moment
+    q1, q2 = fd * args.distributed_force[0], fd * args.distributed_force[1]
+    if q1 != 0.0 or q2 != 0.0:
+        wl = args.node_length
+        sxw = 0.0
+        syw = 0.0
+        sw = 0.0
+        for i in range(m):
+            for a in range(nt):
+                expl[1 + a] += (jx[i, a] * q1 + jy[i, a] * q2) * wl[i]
+            sxw += x[i] * wl[i]
+            syw += y[i] * wl[i]
+            sw += wl[i]
+        expl[0] += sxw * q2 - syw * q1
+        res[0] += q1 * sw
+        res[1] += q2 * sw
+        res[2] += (sxw - r0 * sw) * q2 - syw * q1
+    return grav, expl, res, fg * v1, rg * v1
+
+
+@njit(cache=True)
 def rhs(t, y, args):
     """First-order right-hand side dy/dt for the state layout of :mod:`samtb.solve.integrate`
     (a damped model carries the dissipated energy as its last state)."""
@@ -457,20 +594,30 @@ def rhs(t, y, args):
     if not args.free:
         q = y[:n].copy()
         qd = y[n : 2 * n].copy()
-        _, thd, thdd = _prescribed(args.law, t)
-        mass, h = mass_and_bias(args, q, qd, thd)
+        th, thd, thdd = _prescribed(args.law, t)
+        wrate = 0.0
+        if args.loaded:
+            mass, h, wrate = _load_bias(args, t, th, q, qd, thd)
+        else:
+            mass, h = mass_and_bias(args, q, qd, thd)
         b = -h[1:] - mass[1:, 0] * thdd
         qdd = _spd_solve(np.ascontiguousarray(mass[1:, 1:]), b)
         out[:n] = qd
         out[n : 2 * n] = qdd
         if damped:
             out[2 * n] = _dissipation_rate(args, qd)
+        if args.loaded:
+            out[y.size - 1] = wrate
         return out
     q = y[1 : n + 1].copy()
     thd = y[n + 1]
     qd = y[n + 2 : 2 * n + 2].copy()
     tau = _torque(args.law, t)
-    mass, h = mass_and_bias(args, q, qd, thd)
+    wrate = 0.0
+    if args.loaded:
+        mass, h, wrate = _load_bias(args, t, y[0], q, qd, thd)
+    else:
+        mass, h = mass_and_bias(args, q, qd, thd)
     b = -h
     b[0] += tau
     acc = _spd_solve(mass, b)
@@ -479,6 +626,40 @@ def rhs(t, y, args):
     out[n + 1 : 2 * n + 2] = acc
     if damped:
         out[2 * n + 2] = _dissipation_rate(args, qd)
+    if args.loaded:
+        out[y.size - 1] = wrate
+    return out
+
+
+@njit(cache=True)
+def _load_bias(args, t, theta, q, qd, theta_dot):
+    """Mass matrix, h - Q of the loads (:func:`_external`) and the rate of the external work [W],
+    Q_explicit . (theta_dot, q_dot) + dV/dt (docs/model.md §3.8). The loads stay out of
+    :func:`_assemble`, whose arithmetic is the unloaded model's; they reuse its kinematics."""
+    asm = _assemble(args, q, qd, theta_dot)
+    grav, expl, _, _, vrate = _external(args, t, theta, q, asm[2], asm[3], asm[4], asm[5], asm[10])
+    out = asm[1] - (grav + expl)
+    w = expl[0] * theta_dot + vrate
+    for a in range(args.n):
+        w += expl[1 + a] * qd[a]
+    return asm[0], out, w
+
+
+@njit(cache=True)
+def load_histories(args, t, states, drive):
+    """Potential energy V [J] of gravity at the output times (docs/model.md §3.8), one column; the
+    hub angle from the state (free hub) or from ``drive`` (prescribed, as :func:`hub_history`)."""
+    n = args.n
+    out = np.zeros(t.size)
+    for i in range(t.size):
+        y = states[i]
+        if args.free:
+            th, q, thd, qd = y[0], y[1 : n + 1].copy(), y[n + 1], y[n + 2 : 2 * n + 2].copy()
+        else:
+            q, qd = y[:n].copy(), y[n : 2 * n].copy()
+            th, thd = drive[i, 0], drive[i, 1]
+        asm = _assemble(args, q, qd, thd)
+        out[i] = _external(args, t[i], th, q, asm[2], asm[3], asm[4], asm[5], asm[10])[3]
     return out
 
 
@@ -532,6 +713,10 @@ def outputs(args, extra, t, states, drive):
             tau = drive[i, 0]
             thdd = 0.0
         mass, h, x, yy, jx, jy, xd, yd, xc, yc, tip = _assemble(args, q, qd, thd)
+        ext = np.zeros(3)
+        if args.loaded:   # the loads join the equations, and the root loads balance them too
+            grav, expl, ext, _, _ = _external(args, t[i], th, q, x, yy, jx, jy, tip)
+            h = h - (grav + expl)
         if not args.free:
             qdd = np.linalg.solve(mass[1:, 1:], -h[1:] - mass[1:, 0] * thdd)
             tau = mass[0, 0] * thdd + mass[0, 1:] @ qdd + h[0]
@@ -557,9 +742,9 @@ def outputs(args, extra, t, states, drive):
         out[i, 3] = tip[0] - r0 - extra.length
         out[i, 4] = tip[1]
         out[i, 5] = tau
-        out[i, 6] = -(ax @ mw)
-        out[i, 7] = -(ay @ mw)
-        out[i, 8] = -moment
+        out[i, 6] = -(ax @ mw) + ext[0]
+        out[i, 7] = -(ay @ mw) + ext[1]
+        out[i, 8] = -moment + ext[2]
         out[i, 9] = extra.ei0 * (extra.psi_slope_root @ q)
         out[i, 10] = 0.5 * (v @ mv)
         out[i, 11] = 0.5 * (q @ (stiff @ q))

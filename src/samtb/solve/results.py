@@ -16,6 +16,10 @@ from it at the output times:
 * ``kinetic_energy``, ``strain_energy`` [J], ``angular_momentum`` [kg m^2/s];
 * ``dissipated_energy`` [J]: the work done by the structural damping since t = 0,
   :math:`\int_0^t\eta\dot q^TK\dot q\,dt` (zero without damping; docs/model.md §3.7);
+* ``potential_energy`` [J]: the potential of gravity, zero for the undeformed beam at theta = 0
+  (docs/model.md §3.8); ``external_work`` [J]: the work of the explicit loads (tip force and moment,
+  distributed force) and of a time-varying gravity since t = 0, integrated with the motion. Both zero
+  without loads. The balance T + U + V + D - W - int tau theta_dot dt is constant;
 * the coordinates ``q`` and ``q_dot`` (layout: :class:`samtb.model.equations.Model`).
 
 Exports: :meth:`to_dataset` (xarray, for NetCDF), :meth:`to_csv`, with atomic writes.
@@ -38,6 +42,7 @@ CSV_COLUMNS = (
     "t", "theta", "theta_dot", "theta_ddot", "u_tip", "v_tip", "torque",
     "root_axial_force", "root_shear_force", "root_bending_moment", "root_bending_moment_elastic",
     "kinetic_energy", "strain_energy", "angular_momentum", "dissipated_energy",
+    "potential_energy", "external_work",
 )
 
 #: the SI unit of every history (the NetCDF ``units`` attributes)
@@ -46,6 +51,7 @@ UNITS = {
     "torque": "N m", "root_axial_force": "N", "root_shear_force": "N", "root_bending_moment": "N m",
     "root_bending_moment_elastic": "N m", "kinetic_energy": "J", "strain_energy": "J",
     "angular_momentum": "kg m^2/s", "dissipated_energy": "J",
+    "potential_energy": "J", "external_work": "J",
 }
 
 
@@ -87,6 +93,13 @@ class SimulationResult:
     dissipated_energy: np.ndarray
     stats: SolverStats
     metadata: dict = field(default_factory=dict)
+    potential_energy: np.ndarray | None = None    # J; None: no loads, zeros
+    external_work: np.ndarray | None = None       # J; None: no loads, zeros
+
+    def __post_init__(self):
+        for name in ("potential_energy", "external_work"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.zeros(np.shape(self.t)))
 
     @property
     def total_energy(self) -> np.ndarray:

@@ -14,6 +14,12 @@ frame (a dead load), has the generalised force :math:`J_\mathrm{tip}(q)^T F`;
 to first order :math:`K q = J_\mathrm{tip}(0)^T F`, which for a cantilever
 gives the Timoshenko deflection
 :math:`v = F_y\int_0^l (l-s)^2/EI\,ds + F_y\int_0^l 1/(\kappa GA)\,ds`.
+
+Gravity and external loads (``Model.loads``, docs/model.md §3.8): the equilibrium at hub speed
+:math:`\Omega`, hub angle :math:`\theta` and time ``t`` (the load tables' factors) solves
+:math:`h_q(q, 0, \Omega) - Q_q(q, \theta, t) = 0` with the tangent
+:math:`\partial h_q/\partial q + K_{load}` (:func:`samtb.model.loads.load_stiffness`). At rest it is the
+static equilibrium; at speed under gravity it is quasi-static (gravity turns in the floating frame).
 """
 
 from __future__ import annotations
@@ -22,9 +28,10 @@ import numpy as np
 import scipy.linalg
 
 from samtb.model.equations import Model, _integrands
+from samtb.model.loads import generalised_forces, load_stiffness
 from samtb.solve.radau import difference_jacobian
 
-__all__ = ["steady_state", "relative_rest_tangent", "tip_load", "StaticError"]
+__all__ = ["steady_state", "relative_rest_tangent", "loaded_rest_tangent", "tip_load", "StaticError"]
 
 
 class StaticError(RuntimeError):
@@ -91,18 +98,34 @@ def relative_rest_tangent(model: Model, q: np.ndarray, speed: float):
     return h[1:], tangent, kin, mass
 
 
-def steady_state(model: Model, omega: float, *, q0=None, tol: float = 1e-13, max_iter: int = 30) -> np.ndarray:
+def loaded_rest_tangent(model: Model, q: np.ndarray, speed: float, theta: float = 0.0, t: float = 0.0):
+    r""":func:`relative_rest_tangent` with the loads of the model at hub angle ``theta`` [rad] and time ``t``
+    [s]: residual :math:`h_q - Q_q`, tangent :math:`\partial h_q/\partial q - \partial Q_q/\partial q`
+    (not symmetric for a follower force), kinematics and mass."""
+    r, kt, kin, mass = relative_rest_tangent(model, q, speed)
+    terms = generalised_forces(model, q, theta, t, kin)
+    return r - (terms.gravity + terms.explicit)[1:], kt + load_stiffness(model, q, theta, t), kin, mass
+
+
+def steady_state(model: Model, omega: float, *, q0=None, tol: float = 1e-13, max_iter: int = 30,
+                 theta: float = 0.0, t: float = 0.0) -> np.ndarray:
     """Coordinates ``q`` of relative equilibrium at constant hub speed ``omega`` [rad/s].
 
     Newton's method with the analytic tangent (:func:`relative_rest_tangent`): quadratic
     convergence from ``q0`` (default: the undeformed beam; pass the previous speed's
-    solution along a sweep).
+    solution along a sweep). With loads (``model.loads``): the equilibrium under them at hub angle
+    ``theta`` [rad] and time ``t`` [s] (:func:`loaded_rest_tangent`; module docstring).
     """
     q = np.zeros(model.n) if q0 is None else np.array(q0, float)
     scale = max(1.0, float(np.abs(model.stiffness).max()))
+    loaded = model.loads.active
     for _ in range(max_iter):
-        r, kt, _, _ = relative_rest_tangent(model, q, omega)
-        step = scipy.linalg.solve(kt, -r, assume_a="sym", check_finite=False)
+        if loaded:
+            r, kt, _, _ = loaded_rest_tangent(model, q, omega, theta, t)
+            step = scipy.linalg.solve(kt, -r, check_finite=False)
+        else:
+            r, kt, _, _ = relative_rest_tangent(model, q, omega)
+            step = scipy.linalg.solve(kt, -r, assume_a="sym", check_finite=False)
         q = q + step
         if np.linalg.norm(step) <= tol * max(1e-3, np.linalg.norm(q)) or np.linalg.norm(r) <= 1e-15 * scale:
             return q
