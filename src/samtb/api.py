@@ -14,6 +14,8 @@ def model_of(case: Case) -> Model:
     """The discretised model of ``case`` (its beam, hub and ``[model]`` options)."""
     if case.beam is None:
         raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
+    if case.loads is not None:   # [loads]: gravity and external loads (docs/model.md §3.8)
+        return build_model(case.beam, case.hub, case.options, loads=case.loads)
     return build_model(case.beam, case.hub, case.options)
 
 

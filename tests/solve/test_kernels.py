@@ -186,3 +186,39 @@ def test_compiled_rhs_equals_numpy_with_damping(theory, basis, rot, motion):
     _, h0 = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis,
                                                           rotary_inertia=rot)).mass_and_bias(q, qd, 1.3)
     assert np.allclose(h[1:] - h0[1:], 2e-3 * model.stiffness @ qd, rtol=1e-12, atol=1e-12 * np.abs(h).max())
+
+
+@pytest.mark.parametrize("frame", ["inertial", "floating", "follower"])
+@pytest.mark.parametrize("rot", [False, True])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.constant(2.0, initial_speed=1.0)], ids=["spinup", "free"])
+def test_compiled_loads_equal_numpy(frame, rot, motion):
+    """Gravity and external loads (docs/model.md §3.8): kernels._external is the compiled twin of
+    samtb.model.loads.generalised_forces. With every load on, scaled by tables, the rhs (the external work
+    rate is its last entry) equals the numpy system to 1e-10 of its largest entry (the accelerations'
+    cond(M)·eps, as in test_compiled_rhs_equals_numpy) and the work rate to 1e-12 of itself; the potential
+    history (kernels.load_histories) to 1e-12."""
+    from samtb import Loads
+    from samtb.model.loads import generalised_forces
+
+    loads = Loads(gravity=(3.0, -9.81), tip_force=(50.0, -80.0), tip_force_frame=frame, tip_moment=30.0,
+                  distributed_force=(5.0, -7.0), gravity_table=((0.0, 5.0, 10.0), (1.0, 0.5, 2.0)),
+                  tip_force_table=((1.0, 20.0), (0.0, 1.0)))
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=4, rotary_inertia=rot), loads=loads)
+    system = _System(model, motion)
+    rng = np.random.default_rng(2)
+    y = 0.05 * rng.standard_normal(2 * model.n + (2 if system.free else 0) + 1)
+    args = kernels.pack(model, motion)
+    for t in (0.3, 7.0, 20.0):
+        ref = system(t, y)
+        got = kernels.rhs(t, y, args)
+        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
+        assert abs(got[-1] - ref[-1]) <= 1e-12 * abs(ref[-1]) and ref[-1] != 0
+    t = np.array([0.3, 7.0, 20.0])
+    states = np.ascontiguousarray(np.tile(y, (3, 1)))
+    drive = kernels.hub_history(args, t)
+    pot = kernels.load_histories(args, t, states, drive)
+    n = model.n
+    for i, ti in enumerate(t):
+        theta, q = (y[0], y[1 : n + 1]) if system.free else (drive[i, 0], y[:n])
+        ref = generalised_forces(model, q, theta, ti).potential
+        assert abs(pot[i] - ref) <= 1e-12 * abs(ref)

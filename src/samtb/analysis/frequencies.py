@@ -107,6 +107,8 @@ class CaseSystem:
 
     ``options`` is the case's ``[model]`` table with ``rotary_inertia`` also switched on by a
     ``[dimensionless] rotary_inertia = true``: every vibration model is built from it.
+    ``loads``: the case's ``[loads]`` for the coupled model (linearised about the equilibrium under them,
+    docs/model.md §3.8); None otherwise (the bending problems leave gravity and loads out).
     """
 
     name: str
@@ -117,6 +119,7 @@ class CaseSystem:
     speed_scale: float
     frequency_scale: float
     speeds: tuple
+    loads: object = None
 
     @property
     def rotary_inertia(self) -> bool:
@@ -139,7 +142,8 @@ def case_system(case, model: str = "bending") -> CaseSystem:
     if case.beam is None:
         raise CaseError("beam", None, "a frequency analysis needs a [beam] or a [dimensionless] table")
     speeds = tuple(case.vibration.speeds) if case.vibration is not None else (0.0,)
-    return CaseSystem(case.name, case.beam, case.hub, opts, False, 1.0, 1.0, speeds)
+    loads = getattr(case, "loads", None) if model == "coupled" else None
+    return CaseSystem(case.name, case.beam, case.hub, opts, False, 1.0, 1.0, speeds, loads)
 
 
 def case_speeds(system: CaseSystem, speeds=None) -> np.ndarray:
@@ -152,6 +156,8 @@ def case_speeds(system: CaseSystem, speeds=None) -> np.ndarray:
 
 def case_model(system: CaseSystem) -> Model:
     """The time model of a resolved case: the one discretisation every vibration model is built from."""
+    if system.loads is not None:
+        return build_model(system.beam, system.hub, system.options, loads=system.loads)
     return build_model(system.beam, system.hub, system.options)
 
 

@@ -64,6 +64,8 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
             click.echo(f"properties      {tabulated_summary(case)}")
         if case.damping is not None:
             click.echo(f"damping         {case.damping.describe()}")
+        if case.loads is not None and case.loads.active:
+            click.echo(f"loads           {loads_summary(case.loads)}")
         shaper = getattr(case.motion, "shaper", None)
         if shaper is not None:
             given = "shaper_frequency" in case.data.get("motion", {})
@@ -76,6 +78,24 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
                    f"theta_dot = {result.theta_dot[-1]:.6g} rad/s")
         click.echo(f"max |torque|    {abs(result.torque).max():.6g} N m")
         click.echo(f"wrote           {output}" + ("" if no_plot else f", {plot_path}"))
+
+
+def loads_summary(loads) -> str:
+    """One line on the [loads] of a case: every nonzero load, its unit, and its table if it has one."""
+    parts = []
+    for name, unit, nonzero in (("gravity", "m/s^2", any(loads.gravity)), ("tip_force", "N", any(loads.tip_force)),
+                                ("tip_moment", "N m", loads.tip_moment != 0.0),
+                                ("distributed_force", "N/m", any(loads.distributed_force))):
+        if not nonzero:
+            continue
+        value = getattr(loads, name)
+        text = f"{name} = {list(value) if isinstance(value, tuple) else value} {unit}"
+        if name == "tip_force":
+            text += f" ({loads.tip_force_frame})"
+        if getattr(loads, name + "_table") is not None:
+            text += " x table"
+        parts.append(text)
+    return "; ".join(parts)
 
 
 def tabulated_summary(case) -> str:

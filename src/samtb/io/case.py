@@ -26,6 +26,8 @@ Schema (SI units; see README and ``examples/``)::
     [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
     [vibration]  speeds (rad/s) for the frequency analysis of a dimensional case
     [damping]    retardation_time (s) | ratio, mode: Kelvin–Voigt structural damping
+    [loads]      gravity, tip_force, tip_force_frame, tip_moment, distributed_force and their
+                 *_table = "FILE.csv" (t, factor): gravity and external loads (docs/model.md §3.8)
 """
 
 from __future__ import annotations
@@ -49,6 +51,8 @@ from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, Spin
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
 from samtb.io.properties import read_properties
+from samtb.io.load_tables import read_load_table
+from samtb.model.loads import FRAMES, TABLE_NAMES, Loads
 
 __all__ = ["CaseError", "MISSING", "Case", "Damping", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
 
@@ -200,6 +204,21 @@ class VibrationIn(_Strict):
     speeds: list[Annotated[float, Field(ge=0)]] = [0.0]
 
 
+Pair = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+class LoadsIn(_Strict):
+    gravity: Pair = [0.0, 0.0]
+    tip_force: Pair = [0.0, 0.0]
+    tip_force_frame: Literal[FRAMES] = "inertial"
+    tip_moment: float = 0.0
+    distributed_force: Pair = [0.0, 0.0]
+    gravity_table: Optional[str] = None
+    tip_force_table: Optional[str] = None
+    tip_moment_table: Optional[str] = None
+    distributed_force_table: Optional[str] = None
+
+
 class DampingIn(_Strict):
     retardation_time: Optional[NonNegative] = None
     ratio: Optional[Annotated[float, Field(ge=0, lt=1)]] = None
@@ -235,7 +254,8 @@ class Damping:
 
 _MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
-_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping")
+_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping",
+           "loads")
 
 
 @dataclass(frozen=True)
@@ -264,6 +284,7 @@ class Case:
     vibration: VibrationIn | None = None
     data: dict = field(default_factory=dict, repr=False)
     damping: Damping | None = None
+    loads: Loads | None = None       # [loads] (docs/model.md §3.8); None: no table
 
 
 def _fmt_loc(prefix: str, loc) -> str:
@@ -463,8 +484,34 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
             raise CaseError("simulation.output_step", s.output_step, f"must be <= simulation.duration ({s.duration})")
         tol = Tolerances(rtol=s.rtol, atol_slope=s.atol_slope, atol_strain=s.atol_strain)
         sim = SimulationSettings(s.duration, s.output_step, tol, s.method, s.max_step or math.inf, s.engine)
+    loads = _loads(_parse(LoadsIn, data["loads"], "loads"), beam, base_dir) if "loads" in data else None
     return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
-                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping)
+                dimensionless=dimensionless, vibration=vibration, data=data, damping=damping, loads=loads)
+
+
+def _loads(d: LoadsIn, beam, base_dir) -> Loads:
+    """The :class:`~samtb.model.loads.Loads` of ``[loads]``, the tables read relative to ``base_dir``."""
+    if beam is None:
+        raise CaseError("loads", "[loads]", "needs a dimensional case ([beam] and [material])")
+    tables = {}
+    for name in TABLE_NAMES:
+        key = f"{name}_table"
+        file = getattr(d, key)
+        if file is None:
+            continue
+        path = Path(file)
+        if not path.is_absolute():
+            path = Path(base_dir if base_dir is not None else Path.cwd()) / path
+        tables[key] = read_load_table(path, f"loads.{key}")
+    for key in tables:
+        name = key[: -len("_table")]
+        value = getattr(d, name)
+        if not (value if isinstance(value, float) else any(value)):
+            raise CaseError(f"loads.{key}", getattr(d, key), f"scales loads.{name}, which is not given (or zero)")
+    if d.tip_force_frame != "inertial" and not any(d.tip_force):
+        raise CaseError("loads.tip_force_frame", d.tip_force_frame, "applies to loads.tip_force, which is not given")
+    return Loads(gravity=tuple(d.gravity), tip_force=tuple(d.tip_force), tip_force_frame=d.tip_force_frame,
+                 tip_moment=d.tip_moment, distributed_force=tuple(d.distributed_force), **tables)
 
 
 def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
@@ -552,7 +599,8 @@ TABLE_KINDS: dict[str, tuple[str, ...]] = {"material": tuple(_MATERIALS), "motio
 DEFAULT_KINDS: dict[str, str | None] = {"material": "homogeneous", "motion": None}
 
 _SINGLE_TABLES = {"hub": HubIn, "beam": BeamIn, "model": ModelIn, "simulation": SimulationIn,
-                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn}
+                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn,
+                  "loads": LoadsIn}
 _KIND_MODELS = {"material": _MATERIALS, "motion": _MOTIONS}
 #: Free-form tables validated later with one of these models (``motion.torque``: see :func:`_motion`).
 _LATE_MODELS = {"torque": (PulseIn, TorqueTableIn)}

@@ -19,7 +19,8 @@ from it at the output times:
 * ``potential_energy`` [J]: the potential of gravity, zero for the undeformed beam at theta = 0
   (docs/model.md §3.8); ``external_work`` [J]: the work of the explicit loads (tip force and moment,
   distributed force) and of a time-varying gravity since t = 0, integrated with the motion. Both zero
-  without loads. The balance T + U + V + D - W - int tau theta_dot dt is constant;
+  without loads, and exported (:data:`LOAD_COLUMNS`, after the others) only with loads. The balance
+  T + U + V + D - W - int tau theta_dot dt is constant;
 * the coordinates ``q`` and ``q_dot`` (layout: :class:`samtb.model.equations.Model`).
 
 Exports: :meth:`to_dataset` (xarray, for NetCDF), :meth:`to_csv`, with atomic writes.
@@ -36,14 +37,17 @@ import numpy as np
 from samtb.common.files import atomic_write, write_csv
 from samtb.model.equations import Model
 
-__all__ = ["UNITS", "SimulationResult", "SolverStats", "CSV_COLUMNS"]
+__all__ = ["UNITS", "SimulationResult", "SolverStats", "CSV_COLUMNS", "LOAD_COLUMNS"]
 
 CSV_COLUMNS = (
     "t", "theta", "theta_dot", "theta_ddot", "u_tip", "v_tip", "torque",
     "root_axial_force", "root_shear_force", "root_bending_moment", "root_bending_moment_elastic",
     "kinetic_energy", "strain_energy", "angular_momentum", "dissipated_energy",
-    "potential_energy", "external_work",
 )
+
+#: The histories of a loaded model (``[loads]``, docs/model.md §3.8), appended after :data:`CSV_COLUMNS`
+#: in the CSV and NetCDF exports of a model with loads only, so that an unloaded result's files are unchanged.
+LOAD_COLUMNS = ("potential_energy", "external_work")
 
 #: the SI unit of every history (the NetCDF ``units`` attributes)
 UNITS = {
@@ -130,6 +134,11 @@ class SimulationResult:
     def columns(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(getattr(self, name)) for name in CSV_COLUMNS}
 
+    @property
+    def export_columns(self) -> tuple[str, ...]:
+        """The columns of the CSV and NetCDF exports: :data:`CSV_COLUMNS`, then :data:`LOAD_COLUMNS` with loads."""
+        return CSV_COLUMNS + (LOAD_COLUMNS if self.model.loads.active else ())
+
     def axis_shapes(self):
         """Deformed axis at every output time, floating frame: ``s`` (nodes,), ``x``, ``y`` (t, nodes) [m].
 
@@ -153,7 +162,8 @@ class SimulationResult:
         import xarray as xr
 
         data = {
-            name: ("t", values, {"units": UNITS[name]}) for name, values in self.columns().items() if name != "t"
+            name: ("t", np.asarray(getattr(self, name)), {"units": UNITS[name]}) for name in self.export_columns
+            if name != "t"
         }
         data["q"] = (("t", "coordinate"), self.q)
         data["q_dot"] = (("t", "coordinate"), self.q_dot)
@@ -177,9 +187,9 @@ class SimulationResult:
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def to_csv(self, path) -> Path:
-        """Write the scalar histories as CSV (header = :data:`CSV_COLUMNS`), atomically."""
-        cols = self.columns()
-        return write_csv(path, CSV_COLUMNS, np.column_stack([cols[c] for c in CSV_COLUMNS]))
+        """Write the scalar histories as CSV (header = :attr:`export_columns`), atomically."""
+        names = self.export_columns
+        return write_csv(path, names, np.column_stack([np.asarray(getattr(self, c)) for c in names]))
 
     def to_netcdf(self, path) -> Path:
         """Write :meth:`to_dataset` with the deformed axis shapes (``shapes=True``), atomically."""
