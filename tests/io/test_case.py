@@ -248,6 +248,7 @@ SCHEMAS = {
     "simulation": [config.SimulationIn], "dimensionless": [config.DimensionlessIn],
     "vibration": [config.VibrationIn], "damping": [config.DampingIn],
 }
+SCHEMAS["loads"] = [config.LoadsIn]
 
 
 def test_every_key_is_documented():

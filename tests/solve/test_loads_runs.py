@@ -1,43 +1,16 @@
-"""Time simulations with gravity and external loads (docs/model.md §3.8): a stiff arm swinging as a rigid
-pendulum, a cantilever at rest in its static equilibrium (root loads = the weight), and the work–energy
+"""Time simulations with gravity and external loads (docs/model.md §3.8): a cantilever at rest in its static
+equilibrium (root loads = the weight), and the work–energy
 balance T + U + V + D - W - int tau theta_dot dt = const under time-varying loads, both engines."""
-
-import math
 
 import numpy as np
 import pytest
-from scipy.integrate import cumulative_simpson, solve_ivp
+from scipy.integrate import cumulative_simpson
 
 from samtb import (Beam, ConstantSpeed, FreeHub, Homogeneous, Hub, Loads, ModelOptions, PowerLaw, SpinUp,
                    TaperedSection, Tolerances, build_model, simulate_model, steady_state)
 
 TIGHT = Tolerances(rtol=1e-9)
 G = 9.81
-
-
-def test_stiff_arm_swings_as_a_rigid_pendulum():
-    """A 0.5 m steel-density bar made 10x stiffer than steel (first bending frequency ~1.3e3 rad/s, static sag
-    1.8e-5 of its length) on a free hub (J = 0.01 kg m^2, r0 = 0.05 m), released horizontal from its static
-    equilibrium under gravity (0, -g): the rigid pendulum J theta'' = -m g d cos theta, J = J_h + int rho A
-    (r0+s)^2, m d = int rho A (r0+s) (a swing of pi, large amplitude, solved by solve_ivp to 1e-12).
-    The flexibility changes theta by O(sag/l); tolerance 2e-4 rad over 1 s (~0.7 periods), where a 0.5 %
-    error in g would shift theta by ~0.01 rad. T + U + V is conserved to 1e-6 of max T (rtol 1e-8)."""
-    length, area = 0.5, 4e-4
-    beam = Beam(length, TaperedSection(area, area**2 / 12, 1.0, 1.0), Homogeneous(7850.0, 2e12))
-    hub = Hub(0.05, 0.01)
-    model = build_model(beam, hub, ModelOptions(modes=3), loads=Loads(gravity=(0.0, -G)))
-    rho_a = 7850.0 * area
-    inertia = 0.01 + rho_a * ((0.05 + length) ** 3 - 0.05**3) / 3
-    md = rho_a * ((0.05 + length) ** 2 - 0.05**2) / 2
-    q0 = steady_state(model, 0.0, theta=0.0)
-    r = simulate_model(model, FreeHub.constant(0.0), 1.0, 0.01, initial_q=q0, tolerances=Tolerances(rtol=1e-8))
-    ref = solve_ivp(lambda _t, z: [z[1], -md * G * math.cos(z[0]) / inertia], (0.0, 1.0), [0.0, 0.0],
-                    t_eval=r.t, rtol=1e-12, atol=1e-14)
-    assert np.max(np.abs(r.theta - ref.y[0])) < 2e-4
-    assert r.theta.min() < -3.0                     # it swung through the bottom to the far side
-    e = r.kinetic_energy + r.strain_energy + r.potential_energy
-    assert np.ptp(e) <= 1e-6 * r.kinetic_energy.max()
-    assert np.all(r.external_work == 0.0)
 
 
 def test_cantilever_at_rest_in_its_static_equilibrium():

@@ -742,9 +742,13 @@ def outputs(args, extra, t, states, drive):
         out[i, 3] = tip[0] - r0 - extra.length
         out[i, 4] = tip[1]
         out[i, 5] = tau
-        out[i, 6] = -(ax @ mw) + ext[0]
-        out[i, 7] = -(ay @ mw) + ext[1]
-        out[i, 8] = -moment + ext[2]
+        out[i, 6] = -(ax @ mw)
+        out[i, 7] = -(ay @ mw)
+        out[i, 8] = -moment
+        if args.loaded:   # the loads' share (kept out of the unloaded arithmetic: -0.0 stays -0.0)
+            out[i, 6] += ext[0]
+            out[i, 7] += ext[1]
+            out[i, 8] += ext[2]
         out[i, 9] = extra.ei0 * (extra.psi_slope_root @ q)
         out[i, 10] = 0.5 * (v @ mv)
         out[i, 11] = 0.5 * (q @ (stiff @ q))
