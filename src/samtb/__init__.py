@@ -27,6 +27,7 @@ from samtb.io.case import Case, case_from_dict, load_case  # noqa: E402
 from samtb.model.attachments import PointMass  # noqa: E402
 from samtb.model.beam import Beam, Hub  # noqa: E402
 from samtb.model.equations import Model, ModelOptions, build_model  # noqa: E402
+from samtb.model.loads import Loads  # noqa: E402
 from samtb.model.materials import FunctionMaterial, Homogeneous, Polynomial, PowerLaw  # noqa: E402
 from samtb.model.motion import CallableMotion, ConstantSpeed, FreeHub, SpinUp, TabulatedMotion  # noqa: E402
 from samtb.model.sections import FunctionSection, TabulatedSection, TaperedSection  # noqa: E402
@@ -41,3 +42,4 @@ __all__ = [
     "FreeHub", "SpinUp", "TabulatedMotion", "SimulationResult", "FunctionSection", "TabulatedSection", "TaperedSection",
     "PointMass",
 ]
+__all__ += ["Loads"]

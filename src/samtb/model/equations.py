@@ -77,6 +77,7 @@ import scipy.linalg
 from samtb.model.attachments import PointMass
 from samtb.model.bases import FieldBases, field_bases
 from samtb.model.beam import Beam, Hub
+from samtb.model.loads import Loads
 from samtb.model.quadrature import AxialQuadrature, gauss_elements, quadrature_rule
 
 __all__ = ["ModelOptions", "Model", "Kinematics", "PointMassKinematics", "build_model", "THEORIES", "KINEMATICS"]
@@ -227,6 +228,7 @@ class Model:
     point_masses: tuple = ()       # PointMass, in the order given (docs/model.md §3.8)
     point_mass_rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (P, m): r(s_p) - r(0) = row @ f [m]
     point_mass_psi: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))   # (P, n): psi(s_p) = row @ q
+    loads: Loads = Loads()         # gravity and external loads (docs/model.md §3.9); default: none
 
     # ----------------------------------------------------------------- layout
     @property
@@ -471,17 +473,32 @@ class Model:
         out -= ps.T @ ((mp * d * (p.x * np.cos(p.psi) + p.y * np.sin(p.psi)))[:, None] * ps)
         return out
 
-    def accelerations_prescribed(self, q, qd, theta_dot, theta_ddot):
-        """q_ddot and the driving torque [N m] for a prescribed hub motion."""
+    def load_forces(self, q, theta: float, t: float) -> np.ndarray:
+        """Generalised forces (n+1,) of gravity and the external loads at (q, theta, t), hub row first
+        (:func:`samtb.model.loads.generalised_forces`; docs/model.md §3.9): they join the right-hand side,
+        ``M a + h = (tau, 0) + Q``."""
+        from samtb.model.loads import generalised_forces
+
+        terms = generalised_forces(self, q, theta, t)
+        return terms.gravity + terms.explicit
+
+    def accelerations_prescribed(self, q, qd, theta_dot, theta_ddot, forces=None):
+        """q_ddot and the driving torque [N m] for a prescribed hub motion (``forces``: the generalised
+        load forces of :meth:`load_forces`, or None)."""
         mass, h = self.mass_and_bias(q, qd, theta_dot)
+        if forces is not None:
+            h = h - forces
         rhs = -h[1:] - mass[1:, 0] * theta_ddot
         qdd = scipy.linalg.solve(mass[1:, 1:], rhs, assume_a="pos", check_finite=False)
         torque = mass[0, 0] * theta_ddot + mass[0, 1:] @ qdd + h[0]
         return qdd, torque
 
-    def accelerations_free(self, q, qd, theta_dot, torque):
-        """(theta_ddot, q_ddot) for a free hub driven by ``torque`` [N m]."""
+    def accelerations_free(self, q, qd, theta_dot, torque, forces=None):
+        """(theta_ddot, q_ddot) for a free hub driven by ``torque`` [N m] (``forces``: as
+        :meth:`accelerations_prescribed`)."""
         mass, h = self.mass_and_bias(q, qd, theta_dot)
+        if forces is not None:
+            h = h - forces
         rhs = -h
         rhs[0] += torque
         acc = scipy.linalg.solve(mass, rhs, assume_a="pos", check_finite=False)
@@ -551,51 +568,18 @@ class Model:
         return quadrature_rule(self.options.modes).prefix_points
 
 
-def _point_mass_stations(beam: Beam, point_masses) -> np.ndarray | None:
-    """The quadrature stations (``xi``) of ``beam`` with the positions of ``point_masses`` added (checked on the beam)."""
-    for i, p in enumerate(point_masses):
-        if not isinstance(p, PointMass):
-            raise TypeError(f"point_masses[{i}] must be a PointMass, got {p!r}")
-        if p.position > beam.length * (1.0 + 1e-12):
-            raise ValueError(f"point mass position {p.position!r} lies beyond the tip (beam length {beam.length!r})")
-    if not point_masses:
-        return beam.stations
-    # each position an element boundary: the cumulative row at s_p is then a sum of whole elements
-    xi = [min(p.position / beam.length, 1.0) for p in point_masses]
-    return np.unique(np.concatenate([[] if beam.stations is None else beam.stations, xi]))
-
-
-def _point_mass_rows(point_masses, bases, quad, length, to_dyn):
-    """(rows (P, m), psi rows (P, n)): r(s_p) - r(0) = rows @ f and psi(s_p) = psi rows @ q (docs/model.md §3.8)."""
-    m = quad.xi.size
-    rows = np.zeros((len(point_masses), m))
-    psi_rows = []
-    for i, p in enumerate(point_masses):
-        xi = min(p.position / length, 1.0)
-        ends = quad.breaks[np.abs(quad.breaks - xi) <= 1e-12]
-        if ends.size != 1:
-            raise AssertionError(f"point mass at xi = {xi} is not an element boundary")
-        rows[i] = np.where(quad.xi < ends[0], quad.weights, 0.0) * length
-        pa, _ = bases.alpha.evaluate(np.array([xi]))
-        if bases.condensed is None:
-            pc = np.zeros((1, 0))
-            psi_a, psi_c = pa, pc
-        else:
-            pc, _ = bases.condensed.evaluate(np.array([xi]))
-            psi_a, psi_c = (np.zeros_like(pa), pc) if bases.condensed_field == "psi" else (pa, -pc)
-        psi_rows.append(to_dyn(psi_a, psi_c)[0])
-    psi = np.array(psi_rows) if psi_rows else None
-    return rows, psi
-
-
 def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions(), *,
-                point_masses=()) -> Model:
+                point_masses=(), loads: Loads = Loads()) -> Model:
     """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear.
 
     ``point_masses``: :class:`~samtb.model.attachments.PointMass` objects on the beam (docs/model.md §3.8);
-    each position becomes an element boundary of the axial rule. Empty (default): the model without them,
-    unchanged.
+    each position becomes an element boundary of the axial rule. ``loads``: gravity and external loads
+    (:class:`samtb.model.loads.Loads`, docs/model.md §3.9). The defaults (none) leave the model as it was.
     """
+    if not isinstance(loads, Loads):
+        raise TypeError(f"loads must be a samtb.model.loads.Loads, got {type(loads).__name__}")
+    if point_masses and loads.has_gravity:
+        raise ValueError("gravity on point masses is not modelled yet: give either [loads] gravity or [[point_mass]]")
     opts = options
     point_masses = tuple(point_masses)
     bases = field_bases(opts.basis, opts.theory, int(opts.modes))
@@ -709,5 +693,5 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     return Model(
         beam=beam, hub=hub, options=opts, bases=bases, quadrature=quad,
         n_alpha=na, n_epsilon=ne, n_condensed=nc, condensed_dynamic=dynamic_c,
-        properties_at_nodes=props, rot_hub=rot_hub, point_masses=point_masses, **arrays,
+        properties_at_nodes=props, rot_hub=rot_hub, point_masses=point_masses, loads=loads, **arrays,
     )

@@ -46,6 +46,7 @@ import scipy.linalg
 from scipy.integrate import Radau, BDF
 
 from samtb.common.errors import SimulationError
+from samtb.model.loads import generalised_forces
 from samtb.solve import kernels, radau
 from samtb.model.equations import Model
 from samtb.model.motion import ConstantSpeed, FreeHub, Motion, Slew
@@ -124,7 +125,21 @@ def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.
     force = kin.jy.T @ (acc * load) + kin.jx.T @ (speed**2 * load)
     full = np.zeros(n)
     full[: model.n_translational] = force
+    if model.loads.active:
+        full += _load_scale(model, motion, duration)
     return np.linalg.solve(model.stiffness, full), mass
+
+
+def _load_scale(model: Model, motion: Motion, duration: float) -> np.ndarray:
+    """The largest |Q_q| of the loads at the undeformed state over the run (41 samples), per coordinate."""
+    zero = np.zeros(model.n)
+    kin = model.kinematics(zero, zero)
+    out = np.zeros(model.n)
+    for t in np.linspace(0.0, duration, 41):
+        theta = motion.initial_angle if isinstance(motion, FreeHub) else motion(t)[0]
+        terms = generalised_forces(model, zero, float(theta), float(t), kin)
+        out = np.maximum(out, np.abs((terms.gravity + terms.explicit)[1:]))
+    return out
 
 
 def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0) -> float:
@@ -134,6 +149,18 @@ def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolera
     q, mass = _static_response(model, motion, duration)
     k = model.stiffness
     e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0 + 0.5 * qd0 @ mass[1:, 1:] @ qd0, 1e-30)
+    return tol.rtol * tol.fraction * e_ref
+
+
+def _work_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0) -> float:
+    """Absolute tolerance [J] of the external-work state: ``rtol * fraction`` of the larger of the strain
+    energy of the static response (loads included) and the work of the loads' hub moment over one radian."""
+    q, _ = _static_response(model, motion, duration)
+    k = model.stiffness
+    zero = np.zeros(model.n)
+    theta = motion.initial_angle if isinstance(motion, FreeHub) else motion(0.0)[0]
+    hub = abs(float(generalised_forces(model, zero, float(theta), 0.0).explicit[0]))
+    e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0, hub, 1e-30)
     return tol.rtol * tol.fraction * e_ref
 
 
@@ -164,6 +191,14 @@ def initial_hub_speed(motion: Motion) -> float:
     return float(motion(0.0)[1])
 
 
+def initial_hub_angle(motion: Motion) -> float:
+    r"""The hub angle :math:`\theta(0)` [rad] a run starts with: a free hub's ``initial_angle``, else the prescribed
+    law's angle at t = 0 (where gravity acts: the loaded equilibrium depends on it)."""
+    if isinstance(motion, FreeHub):
+        return float(motion.initial_angle)
+    return float(motion(0.0)[0])
+
+
 def default_start(model: Model, motion: Motion) -> str:
     r"""The start a run takes when none is asked for: ``"steady"`` when the undeformed beam is not an
     equilibrium at the initial hub speed, else ``"rest"``.
@@ -179,6 +214,8 @@ def default_start(model: Model, motion: Motion) -> str:
     if isinstance(motion, ConstantSpeed) and not motion.steady_start:
         return "rest"
     residual = relative_rest_tangent(model, np.zeros(model.n), initial_hub_speed(motion))[0]
+    if model.loads.active:   # gravity and the loads at t = 0 (docs/model.md §3.9)
+        residual = residual - model.load_forces(np.zeros(model.n), initial_hub_angle(motion), 0.0)[1:]
     # a comparison, not `!= 0`: a model whose matrices overflow (NaN) starts at rest and fails where it always did
     return "steady" if np.any(np.abs(residual) > 0.0) else "rest"
 
@@ -190,6 +227,8 @@ def starting_state(model: Model, motion: Motion, start: str) -> tuple[np.ndarray
     :math:`\Omega_0 = \dot\theta(0)` (:func:`initial_hub_speed`), :math:`h_q(q, 0, \Omega_0) = 0`
     (:func:`samtb.solve.statics.steady_state`), with :math:`\dot q = 0`: the stretched beam turning rigidly,
     as if it had always turned at :math:`\Omega_0`. ``"rest"``: the undeformed beam, :math:`q = \dot q = 0`.
+    With loads (``model.loads``) it is the equilibrium under gravity and the loads at the start angle
+    :math:`\theta(0)` and t = 0 as well (quasi-static at speed under gravity).
     The hub starts at its own initial angle and speed either way. This is the one place a run's
     equilibrium start is computed: a load that statics learns to balance belongs in that call.
     """
@@ -198,6 +237,8 @@ def starting_state(model: Model, motion: Motion, start: str) -> tuple[np.ndarray
     zero = np.zeros(model.n)
     if start == "rest":
         return zero, zero.copy()
+    if model.loads.active:   # the equilibrium under gravity and the loads at the start angle and t = 0
+        return steady_state(model, initial_hub_speed(motion), theta=initial_hub_angle(motion)), zero
     return steady_state(model, initial_hub_speed(motion)), zero
 
 
@@ -210,22 +251,32 @@ class _System:
         self.free = isinstance(motion, FreeHub)
         self.n = model.n
         self.nfev = 0
+        self.loaded = model.loads.active
 
     def __call__(self, t, y):
         self.nfev += 1
         n, model = self.n, self.model
+        terms = forces = None
         if self.free:
             th_d = y[n + 1]
             q, qd = y[1 : n + 1], y[n + 2 : 2 * n + 2]
-            thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t))
+            if self.loaded:
+                terms = generalised_forces(model, q, y[0], t)
+                forces = terms.gravity + terms.explicit
+            thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t), forces)
             out = [[th_d], qd, [thdd], qdd]
         else:
             q, qd = y[:n], y[n : 2 * n]
-            _, th_d, th_dd = self.motion(t)
-            qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd)
+            th, th_d, th_dd = self.motion(t)
+            if self.loaded:
+                terms = generalised_forces(model, q, th, t)
+                forces = terms.gravity + terms.explicit
+            qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd, forces)
             out = [qd, qdd]
         if model.retardation_time:
             out.append([model.dissipation_rate(qd)])
+        if self.loaded:   # the external work W (docs/model.md §3.9): Q_explicit . v + dV/dt
+            out.append([terms.explicit[0] * th_d + terms.explicit[1:] @ qd + terms.potential_rate])
         return np.concatenate(out)
 
 
@@ -378,6 +429,8 @@ def simulate_model(
         y0 = np.concatenate([q0, qd0])
     if model.retardation_time:
         y0 = np.append(y0, 0.0)
+    if model.loads.active:
+        y0 = np.append(y0, 0.0)       # the external work W [J]
     if system.free:
         mass0, _ = model.mass_and_bias(q0, qd0, motion.initial_speed)
         d = 1.0 / np.sqrt(np.diag(mass0))
@@ -394,6 +447,8 @@ def simulate_model(
     atol = _atol_vector(model, motion, duration, tolerances)
     if model.retardation_time:
         atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
+    if model.loads.active:
+        atol = np.append(atol, _work_atol(model, motion, duration, tolerances, q0))
     jac_scale = atol / tolerances.rtol
     if method not in _SOLVERS:
         raise ValueError(f"method must be one of {tuple(_SOLVERS)}, got {method!r}")
@@ -421,8 +476,15 @@ def simulate_model(
     t_out = t_eval[: run.filled]
     out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
     # the dissipated energy is the last state of a damped model (see the module docstring)
-    out["dissipated_energy"] = (run.samples[: run.filled, -1].copy() if model.retardation_time
+    d_col = -2 if model.loads.active else -1
+    out["dissipated_energy"] = (run.samples[: run.filled, d_col].copy() if model.retardation_time
                                 else np.zeros(t_out.size))
+    if model.loads.active:   # gravity's potential from the state, the external work from its own state
+        states = np.ascontiguousarray(run.samples[: run.filled], dtype=float)
+        drive = _hub_history(motion, np.ascontiguousarray(t_out, dtype=float), args)
+        out["potential_energy"] = kernels.load_histories(args, np.ascontiguousarray(t_out, dtype=float), states,
+                                                         drive)
+        out["external_work"] = run.samples[: run.filled, -1].copy()
     result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
     if run.failure is not None:
         raise SimulationError(f"simulation stopped at t = {run.t_stop:.6g} s: {run.failure}", run.t_stop, result)

@@ -16,6 +16,11 @@ from it at the output times:
 * ``kinetic_energy``, ``strain_energy`` [J], ``angular_momentum`` [kg m^2/s];
 * ``dissipated_energy`` [J]: the work done by the structural damping since t = 0,
   :math:`\int_0^t\eta\dot q^TK\dot q\,dt` (zero without damping; docs/model.md §3.7);
+* ``potential_energy`` [J]: the potential of gravity, zero for the undeformed beam at theta = 0
+  (docs/model.md §3.9); ``external_work`` [J]: the work of the explicit loads (tip force and moment,
+  distributed force) and of a time-varying gravity since t = 0, integrated with the motion. Both zero
+  without loads, and exported (:data:`LOAD_COLUMNS`, after the others) only with loads. The balance
+  T + U + V + D - W - int tau theta_dot dt is constant;
 * the coordinates ``q`` and ``q_dot`` (layout: :class:`samtb.model.equations.Model`).
 
 Exports: :meth:`to_dataset` (xarray, for NetCDF), :meth:`to_csv`, with atomic writes.
@@ -32,7 +37,7 @@ import numpy as np
 from samtb.common.files import atomic_write, write_csv
 from samtb.model.equations import Model
 
-__all__ = ["UNITS", "SimulationResult", "SolverStats", "CSV_COLUMNS"]
+__all__ = ["UNITS", "SimulationResult", "SolverStats", "CSV_COLUMNS", "LOAD_COLUMNS"]
 
 CSV_COLUMNS = (
     "t", "theta", "theta_dot", "theta_ddot", "u_tip", "v_tip", "torque",
@@ -40,12 +45,17 @@ CSV_COLUMNS = (
     "kinetic_energy", "strain_energy", "angular_momentum", "dissipated_energy",
 )
 
+#: The histories of a loaded model (``[loads]``, docs/model.md §3.9), appended after :data:`CSV_COLUMNS`
+#: in the CSV and NetCDF exports of a model with loads only, so that an unloaded result's files are unchanged.
+LOAD_COLUMNS = ("potential_energy", "external_work")
+
 #: the SI unit of every history (the NetCDF ``units`` attributes)
 UNITS = {
     "t": "s", "theta": "rad", "theta_dot": "rad/s", "theta_ddot": "rad/s^2", "u_tip": "m", "v_tip": "m",
     "torque": "N m", "root_axial_force": "N", "root_shear_force": "N", "root_bending_moment": "N m",
     "root_bending_moment_elastic": "N m", "kinetic_energy": "J", "strain_energy": "J",
     "angular_momentum": "kg m^2/s", "dissipated_energy": "J",
+    "potential_energy": "J", "external_work": "J",
 }
 
 
@@ -87,6 +97,13 @@ class SimulationResult:
     dissipated_energy: np.ndarray
     stats: SolverStats
     metadata: dict = field(default_factory=dict)
+    potential_energy: np.ndarray | None = None    # J; None: no loads, zeros
+    external_work: np.ndarray | None = None       # J; None: no loads, zeros
+
+    def __post_init__(self):
+        for name in ("potential_energy", "external_work"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.zeros(np.shape(self.t)))
 
     @property
     def total_energy(self) -> np.ndarray:
@@ -117,6 +134,11 @@ class SimulationResult:
     def columns(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(getattr(self, name)) for name in CSV_COLUMNS}
 
+    @property
+    def export_columns(self) -> tuple[str, ...]:
+        """The columns of the CSV and NetCDF exports: :data:`CSV_COLUMNS`, then :data:`LOAD_COLUMNS` with loads."""
+        return CSV_COLUMNS + (LOAD_COLUMNS if self.model.loads.active else ())
+
     def axis_shapes(self):
         """Deformed axis at every output time, floating frame: ``s`` (nodes,), ``x``, ``y`` (t, nodes) [m].
 
@@ -140,7 +162,8 @@ class SimulationResult:
         import xarray as xr
 
         data = {
-            name: ("t", values, {"units": UNITS[name]}) for name, values in self.columns().items() if name != "t"
+            name: ("t", np.asarray(getattr(self, name)), {"units": UNITS[name]}) for name in self.export_columns
+            if name != "t"
         }
         data["q"] = (("t", "coordinate"), self.q)
         data["q_dot"] = (("t", "coordinate"), self.q_dot)
@@ -164,9 +187,9 @@ class SimulationResult:
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def to_csv(self, path) -> Path:
-        """Write the scalar histories as CSV (header = :data:`CSV_COLUMNS`), atomically."""
-        cols = self.columns()
-        return write_csv(path, CSV_COLUMNS, np.column_stack([cols[c] for c in CSV_COLUMNS]))
+        """Write the scalar histories as CSV (header = :attr:`export_columns`), atomically."""
+        names = self.export_columns
+        return write_csv(path, names, np.column_stack([np.asarray(getattr(self, c)) for c in names]))
 
     def to_netcdf(self, path) -> Path:
         """Write :meth:`to_dataset` with the deformed axis shapes (``shapes=True``), atomically."""
