@@ -27,7 +27,7 @@ def fail(message: str, code: int = EXIT_INPUT):
 
 
 def guarded(func):
-    """Report CaseError / ValueError as one line (exit 2), SimulationError as exit 3: never a traceback.
+    """Report CaseError / ValueError / OSError as one line (exit 2), SimulationError as exit 3: never a traceback.
 
     Numerical warnings (overflow, ill-conditioned matrices) are silenced: a run
     that goes wrong ends in a SimulationError that says when and why.
@@ -49,6 +49,9 @@ def guarded(func):
             fail(str(exc), EXIT_FAILED)
         except ValueError as exc:
             fail(str(exc))
+        except OSError as exc:   # a file that cannot be written or read: its path, on one line
+            where = f"{exc.filename}: " if exc.filename else ""
+            fail(f"{where}{exc.strerror or exc}")
         except KeyboardInterrupt:
             fail("interrupted", 130)
 
@@ -56,29 +59,43 @@ def guarded(func):
 
 
 def check_output_path(path: Path, option: str = "-o/--output", suffixes=None) -> Path:
-    """Fail (exit 2) before any work when ``path`` cannot be written."""
+    """Fail (exit 2) before any work when ``path`` cannot be written (a name too long included)."""
     from samtb.common.errors import CaseError
+    from samtb.common.files import name_max
 
     path = Path(path)
     if suffixes is not None and path.suffix.lower() not in suffixes:
         raise CaseError(option, str(path), f"must end in one of {tuple(suffixes)}")
     parent = path.parent if str(path.parent) else Path(".")
-    if parent.exists() and not parent.is_dir():
-        raise CaseError(option, str(path), f"{str(parent)!r} is not a directory")
-    if not parent.is_dir():
-        raise CaseError(option, str(path), f"directory {str(parent)!r} does not exist")
+    try:
+        if parent.exists() and not parent.is_dir():
+            raise CaseError(option, str(path), f"{str(parent)!r} is not a directory")
+        if not parent.is_dir():
+            raise CaseError(option, str(path), f"directory {str(parent)!r} does not exist")
+    except OSError as exc:   # a parent path too long to look at
+        raise CaseError(option, str(path), f"cannot be used ({exc.strerror or exc})") from None
+    limit = name_max(parent)
+    if len(path.name.encode()) > limit:
+        raise CaseError(option, _short_path(path), f"the name is {len(path.name.encode())} bytes long, "
+                                                  f"more than the {limit} of the file system")
     if path.is_dir():
         raise CaseError(option, str(path), "is a directory")
     if path.exists() and not os.access(path, os.W_OK):
         raise CaseError(option, str(path), "is not writable")
     # os.access answers "writable" to root even on a read-only directory or file system: try it
     try:
-        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=parent)
+        fd, probe = tempfile.mkstemp(prefix=".samtb.", suffix=".probe", dir=parent)
     except OSError as exc:
         raise CaseError(option, str(path), f"directory {str(parent)!r} is not writable ({exc.strerror or exc})") from None
     os.close(fd)
     os.unlink(probe)
     return path
+
+
+def _short_path(path: Path, keep: int = 60) -> str:
+    """``path`` with a long name cut in the middle, so that the error stays one readable line."""
+    text = str(path)
+    return text if len(text) <= 2 * keep else f"{text[:keep]}...{text[-keep:]}"
 
 
 class Progress:

@@ -36,13 +36,19 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
             and kernels.supported(case.motion) and not kernels.compiled_cache_present()):
         # on a terminal only, like the progress line: a silent ~30 s first run looks like a hang
         click.echo("samtb: compiling the integrator (first run after installation only, ~30 s)", err=True)
+    partial = output.with_name(f"{output.stem}.partial{output.suffix}")
+    own = [output] if no_plot else [output, plot_path]   # what this command writes when it succeeds
     try:
         result = run(case, progress=progress)
     except SimulationError as exc:
         progress.close()
+        _remove_older(own)
         if exc.result is not None and exc.result.t.size:
-            partial = output.with_name(f"{output.stem}.partial{output.suffix}")
-            exc.result.save(partial)
+            try:
+                exc.result.save(partial)
+            except OSError as err:
+                fail(f"{exc} (its results up to t = {exc.result.t[-1]:.6g} s could not be written to "
+                     f"{partial}: {err.strerror or err})", EXIT_FAILED)
             click.echo(f"samtb: results up to t = {exc.result.t[-1]:.6g} s written to {partial}", err=True)
         raise
     except CaseError:
@@ -50,9 +56,11 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
     except (ValueError, ArithmeticError) as exc:
         # the input was validated: a ValueError now (a singular matrix, an overflow) is a numerical failure
         progress.close()
+        _remove_older(own)
         fail(f"the simulation failed: {exc}", EXIT_FAILED)
     progress.close()
     result.save(output)
+    _remove_older([partial], "the partial result of an earlier failed run")
     if not no_plot:
         plot_tip(result, plot_path)
     if not quiet:
@@ -76,6 +84,30 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
                    f"theta_dot = {result.theta_dot[-1]:.6g} rad/s")
         click.echo(f"max |torque|    {abs(result.torque).max():.6g} N m")
         click.echo(f"wrote           {output}" + ("" if no_plot else f", {plot_path}"))
+
+
+def _remove_older(paths, what: str = "the result of an earlier run: this run failed") -> None:
+    """Remove the files in ``paths`` left by an earlier run, saying so on stderr (one line).
+
+    A failed run must not leave an older complete ``OUT.csv`` beside its ``OUT.partial.csv`` looking
+    current, nor a successful one an older ``OUT.partial.csv``. Files that cannot be removed are named.
+    """
+    removed, kept = [], []
+    for path in paths:
+        try:
+            if path is None or not path.is_file():
+                continue
+        except OSError:   # e.g. OUT.partial.csv of a legal OUT.csv is a name too long: there is no such file
+            continue
+        try:
+            path.unlink()
+            removed.append(str(path))
+        except OSError:
+            kept.append(str(path))
+    if removed:
+        click.echo(f"samtb: removed {', '.join(removed)} ({what})", err=True)
+    if kept:
+        click.echo(f"samtb: {', '.join(kept)} could not be removed: it is {what}, not of this run", err=True)
 
 
 def tabulated_summary(case) -> str:

@@ -1,14 +1,18 @@
 """``samtb sweep`` (parameter studies on Dask) and ``samtb plot`` (a metric of a study against an axis).
 
 Registered by :mod:`samtb.cli`. Bad input is one line on stderr naming the
-key and exit status 2; a sweep that lost runs to the infrastructure (a worker
-that died too often, a lost scheduler) writes what it has, says so and exits
-with 3 -- re-running the same command computes only what is missing.
+key and exit status 2 (a store that cannot be written included); a sweep that
+lost runs to the infrastructure (a worker that died too often, a lost
+scheduler) writes what it has, says so and exits with 3 -- re-running the same
+command computes only what is missing; a study whose every case failed writes
+its Dataset and summary (each case's status and error) and exits with 3;
+Ctrl-C exits with 130, storing nothing of the run it interrupted.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -18,11 +22,13 @@ import click
 from samtb.cli.common import EXIT_FAILED, Progress, check_output_path, fail, guarded
 
 EXIT_INTERRUPTED = 130
+#: Local worker processes per core at most (each takes ~230 MB; more only queue for the cores).
+WORKERS_PER_CORE = 4
 
 #: The arguments of samtb.sweep that these commands set from their flags: the library's errors name
 #: the argument, the user reads the flag.
 _FLAGS = {"scheduler": "--scheduler", "metric": "--metric", "x": "--x", "hue": "--hue", "sel": "--sel",
-          "speed": "--speed", "path": "DATASET"}
+          "speed": "--speed", "path": "DATASET", "store": "--store", "max_cases": "--max-cases"}
 
 
 @contextmanager
@@ -114,12 +120,15 @@ def _scheduler_address(address: str) -> str:
               help="Per-case summary CSV (default: OUTPUT with .csv).")
 @click.option("--retry-failed", is_flag=True, help="Compute again the cases whose run failed (not invalid ones).")
 @click.option("--dry-run", is_flag=True, help="Validate the study, count stored and missing cases, run nothing.")
+@click.option("--max-cases", type=click.IntRange(min=1), default=None,
+              help="Refuse a study of more cases than this, counted before expanding it (default: 10000).")
 @click.option("--progress", "progress_lines", is_flag=True,
               help="One progress line per finished case on stderr (the default is a bar on a terminal only).")
 @click.option("-q", "--quiet", is_flag=True, help="No summary.")
 @guarded
 def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler: str | None, store_dir: Path | None,
-          csv_path: Path | None, retry_failed: bool, dry_run: bool, progress_lines: bool, quiet: bool):
+          csv_path: Path | None, retry_failed: bool, dry_run: bool, max_cases: int | None, progress_lines: bool,
+          quiet: bool):
     """Run the parameter study STUDY_FILE (TOML): every case of its axes, in parallel, resumable.
 
     Each finished case is stored as it completes (keyed by the SHA-256 of its full
@@ -129,23 +138,29 @@ def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler:
     from samtb.common.errors import CaseError
     from samtb.sweep import (CaseStore, assemble, default_store, execute, load_study, write_dataset,
                              write_summary_csv)
+    from samtb.sweep.study import MAX_CASES
 
     study = load_study(study_file)
+    max_cases = MAX_CASES if max_cases is None else max_cases
+    with _as_flags():
+        study.check_size(max_cases)      # counted from the axis lengths, before anything is expanded
     output = check_output_path(output or Path(f"{study_file.stem}.nc"), suffixes=(".nc",))
     csv_path = check_output_path(csv_path or output.with_suffix(".csv"), "--csv", suffixes=(".csv",))
     if workers is not None and scheduler is not None:
         raise CaseError("--scheduler", scheduler, "cannot be combined with --workers (the cluster has its workers)")
     if workers is not None and workers < 1:
         raise CaseError("--workers", workers, "must be >= 1")
+    cores = _default_workers()
+    if workers is not None and workers > WORKERS_PER_CORE * cores:
+        raise CaseError("--workers", workers, f"must be <= {WORKERS_PER_CORE * cores} ({WORKERS_PER_CORE} per core, "
+                                              f"{cores} cores here; each worker process takes ~230 MB)")
     if scheduler is not None:
         scheduler = _scheduler_address(scheduler)
     store_dir = Path(store_dir) if store_dir is not None else default_store(output)
-    if store_dir.exists() and not store_dir.is_dir():
-        raise CaseError("--store", str(store_dir), "exists and is not a directory")
-    if not store_dir.exists() and not store_dir.parent.is_dir():
-        raise CaseError("--store", str(store_dir), f"directory {str(store_dir.parent)!r} does not exist")
+    _check_store_path(store_dir)
 
-    plan = study.plan()
+    with _as_flags():
+        plan = study.plan(max_cases)
     label = "cases" if len(study.analyses) == 1 else "runs"
     if dry_run:
         store = CaseStore(store_dir, create=False)
@@ -158,17 +173,27 @@ def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler:
             click.echo(f"invalid         {c.name}: {c.error}")
         return
 
-    store = CaseStore(store_dir)
+    created = not store_dir.exists()
+    with _as_flags():
+        store = CaseStore(store_dir)
     bar = SweepProgress(label, lines=progress_lines)
     started = time.perf_counter()
     try:
         with _as_flags():
-            outcome = execute(plan, store, workers=workers if workers is not None else _default_workers(),
+            outcome = execute(plan, store, workers=workers if workers is not None else cores,
                               scheduler=scheduler, retry_failed=retry_failed, progress=bar)
     except KeyboardInterrupt:
         bar.close()
-        fail(f"interrupted: the finished cases are stored in {store_dir}; re-run the same command to go on",
+        _remove_if_empty(store_dir, created)
+        present = store.keys()
+        n_done = sum(1 for r in plan.runs if r.hash in present)
+        done = f"{n_done} {label} of the study are stored in {store_dir}" if n_done else f"no {label} finished"
+        fail(f"interrupted: {done}, nothing of the interrupted one; re-run the same command to go on",
              EXIT_INTERRUPTED)
+    except BaseException:
+        bar.close()
+        _remove_if_empty(store_dir, created)   # a bad --scheduler, a store that cannot be written, ...
+        raise
     bar.close()
     ds = assemble(plan, store)
     write_dataset(ds, output)
@@ -193,6 +218,36 @@ def sweep(study_file: Path, output: Path | None, workers: int | None, scheduler:
         _, message = outcome.lost[0]
         fail(f"{len(outcome.lost)} {label} lost to the cluster (first: {message}); "
              f"re-run the same command to compute them", EXIT_FAILED)
+    n_cases, n_failed = int(ds.attrs["cases"]), int(ds.attrs["cases_failed"])
+    if n_failed and n_failed == n_cases:
+        first = next(str(ds["error"].values[c.index]) for c in plan.cases)
+        fail(f"all {n_cases} cases of the study failed (first: {first}); {output} and {csv_path} "
+             f"hold each case's status and error", EXIT_FAILED)
+
+
+def _check_store_path(store_dir: Path):
+    """Fail (exit 2, naming ``--store``) when the store directory cannot be made or used at this path."""
+    from samtb.common.errors import CaseError
+    from samtb.common.files import name_max
+
+    try:
+        if not store_dir.parent.is_dir():
+            raise CaseError("--store", str(store_dir), f"directory {str(store_dir.parent)!r} does not exist")
+        limit = name_max(store_dir.parent)
+        if len(store_dir.name.encode()) > limit:
+            raise CaseError("--store", str(store_dir), f"cannot be created (the name is {len(store_dir.name.encode())} "
+                                                       f"bytes long, more than the {limit} of the file system: "
+                                                       f"choose a shorter --store or -o)")
+        if store_dir.exists() and not store_dir.is_dir():
+            raise CaseError("--store", str(store_dir), "exists and is not a directory")
+    except OSError as exc:
+        raise CaseError("--store", str(store_dir), f"cannot be used ({exc.strerror or exc})") from None
+
+
+def _remove_if_empty(directory: Path, created: bool):
+    """Remove the store directory this command created if nothing was stored in it."""
+    if created and directory.is_dir() and not any(directory.iterdir()):
+        shutil.rmtree(directory, ignore_errors=True)
 
 
 @click.command()

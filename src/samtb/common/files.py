@@ -17,7 +17,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-__all__ = ["atomic_write", "file_mode", "write_csv", "csv_cell", "FLOAT_FORMAT"]
+__all__ = ["atomic_write", "file_mode", "write_csv", "csv_cell", "FLOAT_FORMAT", "name_max", "temp_prefix"]
 
 #: Ten significant digits: finer than any tolerance samtb integrates or converges to (rtol >= 1e-10),
 #: so a value read back from a CSV file carries the accuracy of the computation.
@@ -29,6 +29,27 @@ def file_mode() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return 0o666 & ~mask
+
+
+def name_max(directory) -> int:
+    """The longest file name (in bytes) the file system of ``directory`` takes (255 where it cannot tell)."""
+    try:
+        return int(os.pathconf(directory, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
+def temp_prefix(path: Path, room: int) -> str:
+    """``.<name>.`` for the temporary file of ``path``, cut so that ``room`` more bytes still fit in a name.
+
+    A legal name near the file system's limit (255 bytes) must not make its temporary illegal.
+    """
+    directory = path.parent if str(path.parent) else Path(".")
+    prefix = f".{path.name}."
+    limit = name_max(directory) - room
+    if len(prefix.encode()) > limit:
+        prefix = prefix.encode()[:max(limit - 1, 1)].decode(errors="ignore") + "."
+    return prefix
 
 
 def atomic_write(path, writer, *, fsync: bool = False, temp_suffix: str | None = None) -> Path:
@@ -43,7 +64,8 @@ def atomic_write(path, writer, *, fsync: bool = False, temp_suffix: str | None =
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
     suffix = path.suffix if temp_suffix is None else temp_suffix
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=directory)
+    # mkstemp adds 8 random characters between prefix and suffix
+    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(path, 8 + len(suffix.encode())), suffix=suffix, dir=directory)
     os.close(fd)
     try:
         writer(tmp)
@@ -64,7 +86,8 @@ def atomic_write(path, writer, *, fsync: bool = False, temp_suffix: str | None =
 def csv_cell(value: Any) -> str:
     """One CSV cell: floats with :data:`FLOAT_FORMAT`, integers exactly, NaN and None as an empty cell.
 
-    An empty cell, not ``nan``: no samtb file holds a NaN (a missing value is missing). Booleans are
+    An empty cell, not ``nan``: no samtb file holds a NaN (a missing value is missing). A negative
+    zero is written ``0`` (``-0`` is the same number and only looks like a sign). Booleans are
     written as ``True``/``False``; lists and tuples as their cells separated by spaces.
     """
     if value is None:
@@ -75,6 +98,8 @@ def csv_cell(value: Any) -> str:
         return str(int(value))
     if isinstance(value, (float, np.floating)):
         v = float(value)
+        if v == 0.0:
+            v = 0.0      # -0.0 -> 0
         return format(v, FLOAT_FORMAT) if math.isfinite(v) else ""
     if isinstance(value, (list, tuple)):
         return " ".join(csv_cell(v) for v in value)

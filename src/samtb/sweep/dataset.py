@@ -92,7 +92,9 @@ def assemble(plan: Plan, store: CaseStore):
         sims = [records.get(c.runs["simulate"].hash) for c in plan.cases]
         ok = [r for r in sims if r is not None and r.ok and "t" in r.arrays]
         t, tol = _merge_times([r.arrays["t"] for r in ok])
-        for name in HISTORIES:
+        # no case has a history (every one failed or is missing): no t and no histories rather than a
+        # zero-length dimension, which NetCDF-3 readers cannot open; status and error say why
+        for name in (HISTORIES if t.size else ()):
             block = np.full((n, t.size), np.nan)
             for i, r in enumerate(sims):
                 if r is not None and r.ok and "t" in r.arrays:
@@ -104,7 +106,7 @@ def assemble(plan: Plan, store: CaseStore):
         data_vars["wall_time"] = (dims, grid(np.asarray(wall, float)), {"units": "s", "long_name": "wall time of the simulation"})
         data_vars["solver_steps"] = (dims, grid(np.asarray(steps, np.int32)), {"long_name": "accepted steps (-1: none)"})
         data_vars["failed_at"] = (dims, grid(np.asarray(failed_at, float)), {"units": "s", "long_name": "time where a failed simulation stopped"})
-        time_coord = {"t": ("t", t, {"units": "s"})}
+        time_coord = {"t": ("t", t, {"units": "s"})} if t.size else {}
     else:
         time_coord = {}
 
@@ -128,12 +130,13 @@ def assemble(plan: Plan, store: CaseStore):
                  "model": study.frequencies.model}
         if units:
             attrs["units"] = units
-        data_vars["frequency"] = (dims + (sdim, "mode"), grid(block), attrs)
-        freq_coords["mode"] = ("mode", np.arange(1, nmode + 1, dtype=np.int32))
-        if shared:
-            freq_coords["speed"] = ("speed", ok[0].arrays["speed"], {"units": "rad/s"})
-        else:
-            data_vars["speed"] = (dims + (sdim,), grid(speeds), {"units": "rad/s"})
+        if nspeed and nmode:   # else no case has frequencies: no zero-length dimensions (see the histories)
+            data_vars["frequency"] = (dims + (sdim, "mode"), grid(block), attrs)
+            freq_coords["mode"] = ("mode", np.arange(1, nmode + 1, dtype=np.int32))
+            if shared:
+                freq_coords["speed"] = ("speed", ok[0].arrays["speed"], {"units": "rad/s"})
+            else:
+                data_vars["speed"] = (dims + (sdim,), grid(speeds), {"units": "rad/s"})
 
     coords = {}
     for axis in study.axes:
@@ -260,6 +263,7 @@ def summary_table(ds) -> tuple[list[str], list[list]]:
         for m in ("max_v_tip", "t_max_v_tip", "max_u_tip", "final_u_tip", "final_v_tip", "final_theta",
                   "final_theta_dot", "max_torque", "max_root_bending_moment"):
             metrics[m] = metric(ds, m)
+    if "wall_time" in ds:     # also when no case has a history (every simulation failed)
         metrics["wall_time"] = ds["wall_time"]
     if "frequency" in ds:
         f = ds["frequency"]

@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
 import socket
+import threading
 import time
 import traceback as _traceback
 from dataclasses import dataclass, field
@@ -60,12 +62,56 @@ def run_task(payload: dict) -> dict:
             out["arrays"], extra = _analyse(payload)
         info.update(extra)
     except Exception as exc:  # noqa: BLE001 - a failing case is a result, recorded with its message
+        if _caused_by_interrupt(exc):
+            # Ctrl-C inside compiled code surfaces as a SystemError whose context is the KeyboardInterrupt:
+            # an interrupt, not a property of the case -- never a stored failure
+            raise KeyboardInterrupt from None
         out.update(status=STATUS_FAILED, arrays={}, error=one_line(exc), traceback=_traceback.format_exc())
         if isinstance(exc, SimulationError):
             info["failed_at"] = float(exc.time)
     info["wall_time"] = time.perf_counter() - start
     info["cpu_time"] = time.process_time() - cpu_start
     return out
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is in the cause/context chain of ``exc``."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+class _InterruptWatch:
+    """Records a SIGINT that arrives while a run computes in this process (and still raises KeyboardInterrupt).
+
+    Whatever the run then returns -- a result, or a failure made of the interrupt by code that
+    swallowed it -- is not the case's own: the serial executor discards it (:func:`execute`).
+    Installed only in the main thread and only over Python's default handler (an ignored SIGINT
+    stays ignored).
+    """
+
+    def __init__(self):
+        self.hit = False
+        self._previous = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def _handler(self, signum, frame):
+        self.hit = True
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
 
 
 def _analyse(payload: dict) -> tuple[dict, dict]:
@@ -171,10 +217,16 @@ def execute(plan: Plan, store: CaseStore, *, workers: int = 1, scheduler: str | 
     cluster; ``client`` uses an existing :class:`distributed.Client`. Invalid cases are
     recorded as failures without being run. A run whose worker dies too often (Dask's
     ``KilledWorker``) or whose connection is lost is *not* stored: it is reported in
-    :attr:`Outcome.lost` and computed by the next call.
+    :attr:`Outcome.lost` and computed by the next call. A store that cannot be written (read-only,
+    deleted during the run, a directory where an entry goes) raises :class:`CaseError` with the key
+    ``store`` naming the path; the entries written until then stay, complete.
     """
     outcome = Outcome(total=len(plan.runs))
     pending = _pending_runs(plan, store, retry_failed, outcome)
+    if pending:   # before computing anything: a store that cannot take the results is bad input (key "store")
+        store.check_writable()
+        for run in pending:
+            store.check_entry(run.hash)
     to_compute = []
     for run in pending:
         if run.invalid is not None:
@@ -222,7 +274,11 @@ def execute(plan: Plan, store: CaseStore, *, workers: int = 1, scheduler: str | 
         outcome.executor = "in-process (serial)" if min(workers, len(to_compute)) <= 1 else \
             f"in-process (serial: {DASK_MISSING})"
         for run in to_compute:
-            finish(run, run_task(run.payload()))
+            with _InterruptWatch() as watch:
+                out = run_task(run.payload())
+            if watch.hit:   # interrupted during this run: nothing of it is stored, a re-run computes it
+                raise KeyboardInterrupt
+            finish(run, out)
     else:
         from dask.distributed import Client
 

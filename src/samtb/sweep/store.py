@@ -23,13 +23,16 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import re
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from samtb.common.errors import CaseError
 from samtb.common.files import atomic_write, file_mode  # noqa: F401  (file_mode re-exported)
 
 __all__ = ["Record", "CaseStore", "STATUS_OK", "STATUS_FAILED", "file_mode"]
@@ -71,8 +74,30 @@ class CaseStore:
     def __init__(self, directory, create: bool = True):
         self.directory = Path(directory)
         if create:
-            self.directory.mkdir(parents=True, exist_ok=True)
+            try:
+                self.directory.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise CaseError("store", str(self.directory), f"cannot be created ({_reason(exc)})") from None
             self._remove_stale_temporaries()
+
+    def check_writable(self):
+        """Raise :class:`CaseError` (key ``store``, naming the path) unless a new entry can be written here.
+
+        A probe file is created and removed (``os.access`` says "writable" to root even on a read-only
+        file system).
+        """
+        try:
+            fd, probe = tempfile.mkstemp(prefix=".probe.", suffix=".tmp", dir=self.directory)
+        except OSError as exc:
+            raise CaseError("store", str(self.directory), f"is not writable ({_reason(exc)})") from None
+        os.close(fd)
+        os.unlink(probe)
+
+    def check_entry(self, key: str):
+        """Raise :class:`CaseError` naming the path when the entry ``key`` exists but is not a file."""
+        path = self.path(key)
+        if path.exists() and not path.is_file():
+            raise CaseError("store", str(path), "is not a file, so the entry cannot be written there (remove it)")
 
     def __repr__(self) -> str:
         return f"CaseStore({str(self.directory)!r})"
@@ -123,7 +148,11 @@ class CaseStore:
         payload[_META] = np.array(json.dumps(meta, sort_keys=True, default=str))
         np.savez(buffer, **payload)
         # ".tmp": temporaries are never mistaken for entries and stale ones are swept (_remove_stale_temporaries)
-        atomic_write(path, lambda tmp: Path(tmp).write_bytes(buffer.getvalue()), fsync=True, temp_suffix=".tmp")
+        try:
+            atomic_write(path, lambda tmp: Path(tmp).write_bytes(buffer.getvalue()), fsync=True, temp_suffix=".tmp")
+        except OSError as exc:   # atomic_write left nothing behind: the entry is absent, as if never computed
+            reason = "the store directory is gone" if not self.directory.is_dir() else _reason(exc)
+            raise CaseError("store", str(path), f"cannot write this entry ({reason})") from None
         return path
 
     def _remove_stale_temporaries(self):
@@ -134,3 +163,7 @@ class CaseStore:
                     p.unlink()
             except OSError:
                 pass
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or type(exc).__name__

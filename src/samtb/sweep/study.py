@@ -25,6 +25,7 @@ The case schema is read only through the public lookup of :mod:`samtb.io.case` (
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal, Optional, Union
@@ -32,19 +33,23 @@ from typing import Annotated, Literal, Optional, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from samtb.analysis.registry import MODELS
 from samtb.common.errors import MISSING, CaseError
 from samtb.io.case import (CASE_TABLES, DEFAULT_KINDS, TABLE_KINDS, case_table_keys, is_case_key, parse_table,
                            read_toml)
 from samtb.solve.results import CSV_COLUMNS
 from samtb.sweep.plan import Plan, canonical_json, plan_study
 
-__all__ = ["ANALYSES", "HISTORIES", "Axis", "Study", "FrequenciesIn", "SweepIn", "load_study", "study_from_dict",
+__all__ = ["ANALYSES", "HISTORIES", "MAX_CASES", "Axis", "Study", "FrequenciesIn", "SweepIn", "load_study", "study_from_dict",
            "value_label"]
 
 ANALYSES = ("simulate", "frequencies")
 #: Histories of a simulation that go into the study Dataset (time is the ``t`` dimension).
 HISTORIES = tuple(c for c in CSV_COLUMNS if c != "t")
 _STUDY_TABLES = ("base", "axes", "sweep")
+#: The most cases a study may expand to unless the caller allows more (``max_cases``, ``samtb sweep --max-cases``):
+#: a plan holds every case in memory (a few kB each), and ten thousand runs are hours of computing.
+MAX_CASES = 10_000
 #: Names of the study Dataset that an axis dimension may not take.
 _RESERVED_DIMS = {"t", "mode", "speed", "speed_index", "case", "status", "error", "frequency", "wall_time",
                   "solver_steps", "failed_at"} | set(HISTORIES) | {f"{a}_hash" for a in ANALYSES}
@@ -58,7 +63,7 @@ class _StrictIn(BaseModel):
 class FrequenciesIn(_StrictIn):
     """``[sweep.frequencies]``: options of :func:`samtb.analysis.vibration.case_frequencies`."""
 
-    model: str = "bending"
+    model: Literal[MODELS] = "bending"
     count: Annotated[int, Field(ge=1, le=40)] = 3
     speeds: Optional[list[Annotated[float, Field(ge=0)]]] = None
 
@@ -150,7 +155,8 @@ class Study:
 
     @property
     def size(self) -> int:
-        return int(np.prod(self.shape)) if self.shape else 1
+        """The number of cases, counted from the axis lengths (exact integers: nothing is expanded)."""
+        return math.prod(self.shape)
 
     def describe(self) -> str:
         if not self.axes:
@@ -179,12 +185,22 @@ class Study:
             return [(a, a.values[index[0]]) for a in self.axes]
         return [(a, a.values[i]) for a, i in zip(self.axes, index)]
 
-    def plan(self) -> Plan:
+    def check_size(self, max_cases: int | None = MAX_CASES):
+        """Raise :class:`CaseError` (key ``max_cases``, value the count) when the study has more than
+        ``max_cases`` cases (None: no limit). Counts from the axis lengths, expands nothing."""
+        if max_cases is not None and self.size > max_cases:
+            raise CaseError("max_cases", max_cases,
+                            f"the study has {self.describe()}: more than this limit "
+                            f"(raise it, or use fewer axis values)")
+
+    def plan(self, max_cases: int | None = MAX_CASES) -> Plan:
         """Expand the axes, validate every case, hash every run (:func:`samtb.sweep.plan.plan_study`).
 
+        Refuses (:meth:`check_size`) a study of more than ``max_cases`` cases before expanding it.
         Raises :class:`CaseError` when every case is invalid (then the study itself is:
         the message names the key, prefixed ``base.`` when no axis sets it).
         """
+        self.check_size(max_cases)
         return plan_study(self)
 
 
@@ -227,6 +243,8 @@ def study_from_dict(data: dict, name: str = "study") -> Study:
         if not isinstance(table, dict):
             raise CaseError(f"base.{key}", table, "must be a table")
     sweep_raw = data.get("sweep", {})
+    if isinstance(sweep_raw, dict) and "analysis" in sweep_raw:
+        _check_analysis(sweep_raw["analysis"])
     sweep = parse_table(SweepIn, sweep_raw, "sweep")
     analyses = (sweep.analysis,) if isinstance(sweep.analysis, str) else tuple(dict.fromkeys(sweep.analysis))
     if not analyses:
@@ -240,6 +258,28 @@ def study_from_dict(data: dict, name: str = "study") -> Study:
     axes = tuple(Axis(k, tuple(v), dims[k]) for k, v in axes_flat.items())
     study_name = sweep.name or name
     return Study(study_name, base, axes, sweep.combine, analyses, sweep.frequencies, source=data)
+
+
+def _check_analysis(value):
+    """``sweep.analysis``: one of :data:`ANALYSES` or an array of them (checked here so that the error names
+    the key itself, not pydantic's label of a union member)."""
+    values = value if isinstance(value, list) else [value]
+    for v in values:
+        if not isinstance(v, str) or v not in ANALYSES:
+            raise CaseError("sweep.analysis", value, f"must be one of {ANALYSES} or an array of them")
+
+
+def _same_number_key(value):
+    """A comparison key under which 4 and 4.0 are equal (they are one coordinate value), recursively."""
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return canonical_json(value)
+    if isinstance(value, (int, float)):
+        return canonical_json(float(value))
+    if isinstance(value, list):
+        return "[" + ",".join(_same_number_key(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ",".join(f"{canonical_json(k)}:{_same_number_key(v)}" for k, v in sorted(value.items())) + "}"
+    return canonical_json(value)
 
 
 def _check_axes(base: dict, axes: dict, combine: str):
@@ -278,10 +318,14 @@ def _check_axes(base: dict, axes: dict, combine: str):
             if other != key and other.startswith(key + "."):
                 raise CaseError(_axis_key(other), _Short(axes[other]), f"overlaps the axis {key!r}")
         if combine == "product":
-            labels = [canonical_json(v) for v in values]
+            labels = [_same_number_key(v) for v in values]
             if len(set(labels)) != len(labels):
-                dup = next(v for v, lab in zip(values, labels) if labels.count(lab) > 1)
-                raise CaseError(_axis_key(key), shown, f"value {dup!r} appears twice")
+                first = {}
+                for v, lab in zip(values, labels):
+                    if lab in first:
+                        same = "" if repr(first[lab]) == repr(v) else f" ({first[lab]!r} and {v!r} are the same value)"
+                        raise CaseError(_axis_key(key), shown, f"value {v!r} appears twice{same}")
+                    first[lab] = v
     if combine == "zip" and axes:
         lengths = {k: len(v) for k, v in axes.items()}
         first = keys[0]
