@@ -312,11 +312,19 @@ def local_cluster(n_workers: int, **kwargs):
 
 def connect(address: str, timeout: str = "20s"):
     """A :class:`distributed.Client` of the running cluster at ``address``; a failure names ``scheduler``."""
+    import copy
+
+    import dask
     from dask.distributed import Client
 
+    saved = copy.deepcopy(dask.config.config)
     try:
         return Client(address, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as exc:
+        # a Client that failed to start has already made itself dask's scheduler in the global config:
+        # undone, or every later dask computation of the process (xarray's to_netcdf too) tries to reach it
+        dask.config.config.clear()
+        dask.config.config.update(saved)
         raise CaseError("scheduler", address, f"cannot connect to a Dask scheduler there ({one_line(exc)})") from None
 
 
