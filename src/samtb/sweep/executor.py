@@ -316,15 +316,19 @@ def connect(address: str, timeout: str = "20s"):
 
     import dask
     from dask.distributed import Client
+    from distributed import client as _client_module
 
     saved = copy.deepcopy(dask.config.config)
     try:
         return Client(address, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as exc:
-        # a Client that failed to start has already made itself dask's scheduler in the global config:
-        # undone, or every later dask computation of the process (xarray's to_netcdf too) tries to reach it
+        # a Client that failed to start has already made itself the process's default client and dask's
+        # scheduler: undone, or every later dask computation of the process (xarray's to_netcdf too) tries it
         dask.config.config.clear()
         dask.config.config.update(saved)
+        for key, cl in list(_client_module._global_clients.items()):
+            if cl.status != "running":
+                _client_module._global_clients.pop(key, None)
         raise CaseError("scheduler", address, f"cannot connect to a Dask scheduler there ({one_line(exc)})") from None
 
 
