@@ -568,6 +568,43 @@ class Model:
         return quadrature_rule(self.options.modes).prefix_points
 
 
+def _point_mass_stations(beam: Beam, point_masses) -> np.ndarray | None:
+    """The quadrature stations (``xi``) of ``beam`` with the positions of ``point_masses`` added (checked on the beam)."""
+    for i, p in enumerate(point_masses):
+        if not isinstance(p, PointMass):
+            raise TypeError(f"point_masses[{i}] must be a PointMass, got {p!r}")
+        if p.position > beam.length * (1.0 + 1e-12):
+            raise ValueError(f"point mass position {p.position!r} lies beyond the tip (beam length {beam.length!r})")
+    if not point_masses:
+        return beam.stations
+    # each position an element boundary: the cumulative row at s_p is then a sum of whole elements
+    xi = [min(p.position / beam.length, 1.0) for p in point_masses]
+    return np.unique(np.concatenate([[] if beam.stations is None else beam.stations, xi]))
+
+
+def _point_mass_rows(point_masses, bases, quad, length, to_dyn):
+    """(rows (P, m), psi rows (P, n)): r(s_p) - r(0) = rows @ f and psi(s_p) = psi rows @ q (docs/model.md §3.8)."""
+    m = quad.xi.size
+    rows = np.zeros((len(point_masses), m))
+    psi_rows = []
+    for i, p in enumerate(point_masses):
+        xi = min(p.position / length, 1.0)
+        ends = quad.breaks[np.abs(quad.breaks - xi) <= 1e-12]
+        if ends.size != 1:
+            raise AssertionError(f"point mass at xi = {xi} is not an element boundary")
+        rows[i] = np.where(quad.xi < ends[0], quad.weights, 0.0) * length
+        pa, _ = bases.alpha.evaluate(np.array([xi]))
+        if bases.condensed is None:
+            pc = np.zeros((1, 0))
+            psi_a, psi_c = pa, pc
+        else:
+            pc, _ = bases.condensed.evaluate(np.array([xi]))
+            psi_a, psi_c = (np.zeros_like(pa), pc) if bases.condensed_field == "psi" else (pa, -pc)
+        psi_rows.append(to_dyn(psi_a, psi_c)[0])
+    psi = np.array(psi_rows) if psi_rows else None
+    return rows, psi
+
+
 def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions(), *,
                 point_masses=(), loads: Loads = Loads()) -> Model:
     """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear.
