@@ -208,7 +208,7 @@ def campbell(case, *, model: str = "coupled", count: int = 6, speeds=None, engin
     :class:`~samtb.common.errors.CaseError` naming the argument (``count``, ``speeds``,
     ``engine_orders``, ``reference``) or the case key.
 
-    Structural damping (``[damping]``) is left out: the branches are the undamped natural frequencies
+    Structural damping (``[damping]``, and a hinge's ``root.damping``) is left out: the branches are the undamped natural frequencies
     (the damped ones differ by the factor sqrt(1 - zeta^2), and the stretch modes of a damped beam are
     overdamped and would have no branch; damped frequencies and ratios: :func:`samtb.analysis.frequencies.case_frequencies`
     with the coupled model).
@@ -218,6 +218,8 @@ def campbell(case, *, model: str = "coupled", count: int = 6, speeds=None, engin
     system: CaseSystem = case_system(case, model)
     if system.options.retardation_time:
         system = replace(system, options=replace(system.options, retardation_time=0.0))
+    if system.options.root.damping:   # a hinge damper too: undamped branches (the hinge spring stays)
+        system = replace(system, options=replace(system.options, root=replace(system.options.root, damping=0.0)))
     if speeds is None:
         top = max(system.speeds) if max(system.speeds) > 0 else 1.0
         speeds = np.linspace(0.0, top, 51)

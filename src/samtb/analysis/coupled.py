@@ -39,8 +39,8 @@ class Linearisation:
     :math:`\int\rho A\dot x_f^2`, :math:`\int\rho A\dot y_f^2` (floating-frame
     components) and :math:`\int\rho I\dot\psi^2`; they sum to ``mass``.
     ``residual`` is :math:`h_q(q_{ref}, 0, \Omega)` (zero at the steady state).
-    ``damping`` is the structural damping matrix :math:`C = \partial^2R/\partial\dot q^2 = \eta K_0`
-    (``K_0`` the material stiffness ``Model.stiffness``; the strains are linear in the coordinates, so
+    ``damping`` is the damping matrix :math:`C = \partial^2R/\partial\dot q^2 = \eta K_0 + c\,gg^T`
+    (``Model.damping``: ``K_0`` the material stiffness, :math:`c` a hinge damper, docs/model.md §3.8; the strains are linear in the coordinates, so
     it is the same about any reference; docs/model.md §3.7), zero without damping: the eigenproblem
     is then :math:`M\ddot x + (G + C)\dot x + Kx = 0`.
     """
@@ -109,7 +109,8 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady")
     return Linearisation(speed=speed, q_ref=q, reference=reference, mass=mass[1:, 1:], stiffness=symmetric_part(kt),
                          gyroscopic=g, axial_mass=ax, transverse_mass=tr,
                          rotary_mass=np.array(model.rot_mass, dtype=float), residual=r,
-                         damping=model.retardation_time * np.array(model.stiffness, dtype=float))
+                         damping=(np.array(model.damping, dtype=float) if model.damped
+                                  else np.zeros_like(model.stiffness)))
 
 
 @dataclass(frozen=True)

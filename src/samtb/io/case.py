@@ -26,6 +26,7 @@ Schema (SI units; see README and ``examples/``)::
     [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
     [vibration]  speeds (rad/s) for the frequency analysis of a dimensional case
     [damping]    retardation_time (s) | ratio, mode: Kelvin–Voigt structural damping
+    [root]       kind = "clamped" | "hinged", stiffness (N m/rad), damping (N m s/rad)
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ from samtb.model.shaping import SHAPERS, shaper
 from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
+from samtb.model.root import ROOT_KINDS, RootCondition
 from samtb.io.properties import read_properties
 
 __all__ = ["CaseError", "MISSING", "Case", "Damping", "SimulationSettings", "load_case", "case_from_dict", "read_toml"]
@@ -206,6 +208,14 @@ class DampingIn(_Strict):
     mode: Annotated[int, Field(ge=1)] = 1
 
 
+class RootIn(_Strict):
+    """``[root]``: the root condition (docs/case-files.md, docs/model.md §3.8)."""
+
+    kind: Literal[ROOT_KINDS] = "clamped"
+    stiffness: NonNegative = 0.0
+    damping: NonNegative = 0.0
+
+
 @dataclass(frozen=True)
 class Damping:
     """The structural damping of a case (docs/model.md §3.7): the Kelvin–Voigt retardation time
@@ -235,7 +245,7 @@ class Damping:
 
 _MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
-_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping")
+_TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping", "root")
 
 
 @dataclass(frozen=True)
@@ -449,6 +459,8 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
                 beam.properties(_probe_points())
             except ValueError as exc:
                 raise CaseError("material", data["material"], str(exc)) from None
+    if "root" in data:
+        options = _root(_parse(RootIn, data["root"], "root"), beam, options)
     damping = None
     if "damping" in data:
         damping = _damping(_parse(DampingIn, data["damping"], "damping"), beam, hub, options)
@@ -467,6 +479,25 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
                 dimensionless=dimensionless, vibration=vibration, data=data, damping=damping)
 
 
+def _root(r: RootIn, beam, options: ModelOptions) -> ModelOptions:
+    """The options with the root condition of ``[root]`` (checks that name the key; docs/model.md §3.8)."""
+    if r.kind == "clamped":
+        for key in ("stiffness", "damping"):
+            if getattr(r, key):
+                raise CaseError(f"root.{key}", getattr(r, key), "applies only to a hinged root (root.kind = \"hinged\")")
+        return options
+    if beam is None:
+        raise CaseError("root.kind", r.kind, "a hinged root needs a dimensional case ([beam] and [material])")
+    if options.basis != "default":
+        raise CaseError("root.kind", r.kind, f"needs model.basis = \"default\" (model.basis is {options.basis!r}: "
+                        "the paper's sines vanish at the root and cannot rotate about the hinge)")
+    if r.damping and options.theory == "timoshenko" and not options.rotary_inertia:
+        raise CaseError("root.damping", r.damping, "a hinge damper on a Timoshenko beam needs model.rotary_inertia = "
+                        "true, or model.theory = \"euler-bernoulli\" (the condensed section rotation cannot carry "
+                        "a damper, docs/model.md §3.8)")
+    return replace(options, root=RootCondition(r.kind, float(r.stiffness), float(r.damping)))
+
+
 def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
     """The retardation time of ``[damping]``: given, or eta = 2 zeta / omega_k (stiffness-proportional damping
     gives mode k the ratio zeta_k = eta omega_k / 2) with omega_k of the non-rotating bending problem."""
@@ -477,6 +508,11 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
     if d.ratio is None:
         if "mode" in d.model_fields_set:
             raise CaseError("damping.mode", d.mode, "applies to damping.ratio only")
+        if d.retardation_time and options.root.hinged and options.root.stiffness \
+                and options.theory == "timoshenko" and not options.rotary_inertia:
+            raise CaseError("damping.retardation_time", d.retardation_time, "structural damping with a hinge spring "
+                            "on a Timoshenko beam needs model.rotary_inertia = true or model.theory = "
+                            "\"euler-bernoulli\" (docs/model.md §3.8)")
         return Damping(float(d.retardation_time or 0.0))
     from samtb.analysis.bending import bending_problem_from_model   # io comes after analysis
     from samtb.model.equations import build_model
@@ -488,6 +524,13 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
         raise CaseError("damping.mode", d.mode, f"must lie in 1..{problem.size} (the bending modes of the basis; "
                         "raise [model] modes for more)")
     omega = float(problem.solve(0.0, d.mode).frequencies[d.mode - 1])
+    if options.root.hinged and not omega > 1e-9 * float(problem.solve(0.0, problem.size).frequencies[-1]):
+        raise CaseError("damping.mode", d.mode, "that mode of the beam at rest has no frequency (the rigid rotation "
+                        "about a hinge without spring): choose another mode or give damping.retardation_time")
+    if options.root.hinged and options.root.stiffness and options.theory == "timoshenko" \
+            and not options.rotary_inertia:
+        raise CaseError("damping.ratio", d.ratio, "structural damping with a hinge spring on a Timoshenko beam "
+                        "needs model.rotary_inertia = true or model.theory = \"euler-bernoulli\" (docs/model.md §3.8)")
     return Damping(2.0 * d.ratio / omega, float(d.ratio), int(d.mode), omega)
 
 
@@ -552,7 +595,8 @@ TABLE_KINDS: dict[str, tuple[str, ...]] = {"material": tuple(_MATERIALS), "motio
 DEFAULT_KINDS: dict[str, str | None] = {"material": "homogeneous", "motion": None}
 
 _SINGLE_TABLES = {"hub": HubIn, "beam": BeamIn, "model": ModelIn, "simulation": SimulationIn,
-                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn}
+                  "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn,
+                  "root": RootIn}
 _KIND_MODELS = {"material": _MATERIALS, "motion": _MOTIONS}
 #: Free-form tables validated later with one of these models (``motion.torque``: see :func:`_motion`).
 _LATE_MODELS = {"torque": (PulseIn, TorqueTableIn)}

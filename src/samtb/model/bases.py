@@ -33,6 +33,13 @@ Two sets are offered (:func:`field_bases`):
     :math:`\psi(0) = 0` holds exactly and the thin-beam limit
     :math:`\gamma \to 0` is representable with no locking.
 
+Hinged root (``root="hinged"``, :mod:`samtb.model.root`): :math:`\psi(0)` is free, so the
+root-vanishing space of the section rotation gets the constant, the rigid rotation about the hinge
+(:class:`WithConstant`): Euler–Bernoulli :math:`\alpha`, Timoshenko :math:`z = \psi` (and
+:math:`\alpha` keeps its constant, so :math:`\gamma = \alpha - \psi` is still free at the root).
+The paper's sines vanish at the root in every field, so they cannot represent a hinge: that
+combination is refused. Clamped bases are unchanged (docs/model.md §3.8).
+
 A :class:`ShapeFamily` evaluates values and :math:`\xi`-derivatives at given
 points; :class:`FieldBases` bundles the three families of a model.
 """
@@ -152,11 +159,27 @@ class FieldBases:
     condensed_field: Literal["psi", "gamma"] | None
 
 
-def field_bases(name: str, theory: str, modes: int) -> FieldBases:
-    """The bases of ``name`` ("default" or "paper") for ``theory`` with ``modes`` per field."""
+def field_bases(name: str, theory: str, modes: int, root: str = "clamped") -> FieldBases:
+    r"""The bases of ``name`` ("default" or "paper") for ``theory`` with ``modes`` per field.
+
+    ``root`` "clamped" (default: :math:`\psi(0) = 0` built in) or "hinged" (:math:`\psi(0)` free:
+    the constant added to the section-rotation family; module docstring).
+    """
     if modes < 1:
         raise ValueError(f"modes must be >= 1, got {modes}")
+    if root not in ("clamped", "hinged"):
+        raise ValueError(f"root must be 'clamped' or 'hinged', got {root!r}")
     shear = theory == "timoshenko"
+    if root == "hinged":
+        if name == "paper":
+            raise ValueError("root.kind = 'hinged' needs model.basis = 'default': the paper's sines (eq. 8) "
+                             "vanish at the root and cannot rotate about the hinge")
+        if name != "default":
+            raise ValueError(f"unknown basis {name!r}; expected one of {BASES}")
+        if shear:    # psi(0) free: the constant in psi; alpha keeps its constant (gamma(0) free)
+            return FieldBases(name, WithConstant(IntegratedLegendre(modes)), Legendre(modes),
+                              WithConstant(IntegratedLegendre(modes)), "psi")
+        return FieldBases(name, WithConstant(IntegratedLegendre(modes)), Legendre(modes), None, None)
     if name == "paper":
         return FieldBases(
             name, Sine(modes), Sine(modes), Sine(modes) if shear else None, "gamma" if shear else None

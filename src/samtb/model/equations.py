@@ -69,7 +69,7 @@ rotary inertia and shear)]``; the hub angle is separate.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
@@ -77,6 +77,7 @@ import scipy.linalg
 from samtb.model.bases import FieldBases, field_bases
 from samtb.model.beam import Beam, Hub
 from samtb.model.quadrature import AxialQuadrature, gauss_elements, quadrature_rule
+from samtb.model.root import CLAMPED, RootCondition
 
 __all__ = ["ModelOptions", "Model", "Kinematics", "build_model", "THEORIES", "KINEMATICS"]
 
@@ -124,6 +125,8 @@ class ModelOptions:
         (docs/model.md §3.7): every strain carries eta times its rate, the dissipation function
         is R = 1/2 eta qdot^T K qdot and the generalised damping force -eta K qdot. 0 (default):
         undamped, the arithmetic of the undamped model unchanged.
+    root : the root condition (:class:`samtb.model.root.RootCondition`): clamped (default) or hinged with
+        a rotational spring and damper (docs/model.md §3.8).
     """
 
     theory: str = "timoshenko"
@@ -134,8 +137,11 @@ class ModelOptions:
     points: int | None = None
     root_grading: float = 1.0
     retardation_time: float = 0.0
+    root: RootCondition = CLAMPED
 
     def __post_init__(self):
+        if not isinstance(self.root, RootCondition):
+            raise ValueError(f"root must be a RootCondition, got {self.root!r}")
         eta = self.retardation_time
         if not (isinstance(eta, (int, float)) and np.isfinite(eta) and eta >= 0):
             raise ValueError(f"retardation_time must be a finite number >= 0 [s], got {eta!r}")
@@ -199,6 +205,8 @@ class Model:
     rot_mass: np.ndarray           # (n, n) int rho I Psi^T Psi
     rot_coupling: np.ndarray       # (n,) int rho I Psi
     rot_hub: float                 # int rho I
+    damping: np.ndarray | None = None   # (n, n) [N m s or N s]: R = 1/2 qdot^T D qdot; None undamped (§3.7, §3.8)
+    psi_root: np.ndarray | None = None  # (n,) psi(0) = psi_root @ q [rad]; None for a clamped root
 
     # ----------------------------------------------------------------- layout
     @property
@@ -285,10 +293,11 @@ class Model:
         ``M @ [theta_ddot, q_ddot] + h = [tau, 0]``; leading axes of ``q``, ``qd``
         and ``theta_dot`` are batch axes.
 
-        Structural damping (docs/model.md §3.7): with the retardation time :math:`\eta` the
-        Kelvin–Voigt dissipation function :math:`R = \tfrac12\eta\dot q^TK\dot q` adds
-        :math:`\partial R/\partial\dot q = \eta K\dot q` to the flexible rows of ``h``
-        (with ``K`` the condensed stiffness when the shear field is condensed: exact, §3.7).
+        Damping (docs/model.md §3.7, §3.8): the dissipation function :math:`R = \tfrac12\dot q^TD\dot q`
+        with the constant :math:`D = \eta K_\mathrm{material} + c\,g g^T` (Kelvin–Voigt with the
+        retardation time :math:`\eta`, and the hinge damper :math:`c`, :math:`g = \partial\psi(0)/\partial q`)
+        adds :math:`\partial R/\partial\dot q = D\dot q` to the flexible rows of ``h``
+        (``K`` the condensed stiffness when the shear field is condensed: exact, §3.7).
 
         This readable numpy form is the source of the equations; :func:`samtb.solve.kernels._assemble`
         is its compiled twin (explicit loops, one state), held equal to round-off by
@@ -319,9 +328,8 @@ class Model:
         h = np.empty(batch + (n + 1,))
         h[..., 0] = (x * by - y * bx) @ mw
         h[..., 1:] = q @ self.stiffness        # K is symmetric
-        eta = self.options.retardation_time
-        if eta:                                # dR/dqdot of R = 1/2 eta qdot^T K qdot (docs/model.md §3.7)
-            h[..., 1:] += eta * (qd @ self.stiffness)
+        if self.damping is not None:           # dR/dqdot of R = 1/2 qdot^T D qdot (docs/model.md §3.7, §3.8)
+            h[..., 1:] += qd @ self.damping
         h[..., 1 : nt + 1] += (bx[..., None, :] @ wjx + by[..., None, :] @ wjy)[..., 0, :]
         return mass, h
 
@@ -355,10 +363,22 @@ class Model:
         """Kelvin–Voigt retardation time eta [s] (0: undamped)."""
         return float(self.options.retardation_time)
 
+    @property
+    def root(self) -> RootCondition:
+        """The root condition (clamped or hinged, docs/model.md §3.8)."""
+        return self.options.root
+
+    @property
+    def damped(self) -> bool:
+        """Whether the model dissipates (structural damping or a hinge damper): R = 1/2 qdot^T D qdot."""
+        return self.damping is not None
+
     def dissipation_rate(self, qd) -> np.ndarray:
-        """Power dissipated by the structural damping [W]: 2R = eta qdot^T K qdot (docs/model.md §3.7)."""
+        """Power dissipated by the damping [W]: 2R = qdot^T D qdot (docs/model.md §3.7, §3.8)."""
         qd = np.asarray(qd, float)
-        return self.retardation_time * np.einsum("...i,ij,...j->...", qd, self.stiffness, qd)
+        if self.damping is None:
+            return 0.0 * np.einsum("...i,...i->...", qd, qd)
+        return np.einsum("...i,ij,...j->...", qd, self.damping, qd)
 
     def angular_momentum(self, q, qd, theta_dot) -> float:
         """Angular momentum about the hub axis [kg m^2/s]: dT/d(theta_dot)."""
@@ -405,10 +425,16 @@ class Model:
         return quadrature_rule(self.options.modes).prefix_points
 
 
-def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions()) -> Model:
-    """Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear."""
-    opts = options
-    bases = field_bases(opts.basis, opts.theory, int(opts.modes))
+def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptions(), *,
+                root: RootCondition | None = None) -> Model:
+    r"""Discretise ``beam`` on ``hub`` with ``options``: sample the fields, build K, condense the shear.
+
+    ``root`` (default ``options.root``, clamped) replaces the root condition of ``options``: a hinge
+    frees :math:`\psi(0)` in the bases and adds its spring to ``K`` and its damper to ``D`` (§3.8).
+    """
+    opts = options if root is None else replace(options, root=root)
+    hinge = opts.root
+    bases = field_bases(opts.basis, opts.theory, int(opts.modes), hinge.kind)
     if opts.theory == "timoshenko" and not beam.has_shear_stiffness:
         raise ValueError("the timoshenko theory needs a shear stiffness: the property table has no shear_stiffness")
     if opts.rotary_inertia and not beam.has_rotary_inertia:
@@ -460,6 +486,20 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     k_b = pe.T @ ((wl * props.axial_stiffness)[:, None] * pe)
 
     dynamic_c = shear and opts.rotary_inertia
+    if hinge.hinged:
+        # psi(0) on (A, C): U_h = 1/2 k psi(0)^2 joins U before the condensation (docs/model.md §3.8)
+        psi0_a = np.zeros(na) if shear else bases.alpha.root()
+        psi0_c = bases.condensed.root() if shear else np.zeros(0)
+        psi0 = np.concatenate([psi0_a, psi0_c])
+        k_material = k_ac
+        k_ac = k_ac + hinge.stiffness * np.outer(psi0, psi0)
+        eta = opts.retardation_time
+        if shear and not dynamic_c and (hinge.damping or (eta and hinge.stiffness)):
+            # the condensed psi would obey K_CA A + K_CC C + d/dt(...) = 0: a first-order law, not C = R A
+            raise ValueError(
+                "root.damping (or [damping] with root.stiffness) on a hinged Timoshenko beam needs "
+                "model.rotary_inertia = true (psi then has inertia) or model.theory = 'euler-bernoulli': "
+                "the condensed section rotation cannot carry a damper (docs/model.md §3.8)")
     if shear and not dynamic_c:
         kcc = k_ac[na:, na:]
         kca = k_ac[na:, :na]
@@ -491,6 +531,25 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
             stiffness[na + ne :, :na] = k_ac[na:, :na]
             stiffness[na + ne :, na + ne :] = k_ac[na:, na:]
 
+    damping = psi_root = None
+    if hinge.hinged:
+        psi_root = to_dyn(np.atleast_2d(psi0_a), np.atleast_2d(psi0_c))[0]
+        if shear and not dynamic_c:
+            # condensed: eta > 0 only without a spring, so K is the material stiffness (exact, §3.7)
+            damping = opts.retardation_time * stiffness if opts.retardation_time else None
+        elif opts.retardation_time or hinge.damping:
+            # D = eta K_material + c g g^T on the dynamic coordinates (A, B[, C]): no condensation here
+            k_mat = np.zeros((n, n))
+            k_mat[:na, :na] = k_material[:na, :na]
+            k_mat[na : na + ne, na : na + ne] = k_b
+            if dynamic_c:
+                k_mat[:na, na + ne :] = k_material[:na, na:]
+                k_mat[na + ne :, :na] = k_material[na:, :na]
+                k_mat[na + ne :, na + ne :] = k_material[na:, na:]
+            damping = opts.retardation_time * k_mat + hinge.damping * np.outer(psi_root, psi_root)
+    elif opts.retardation_time:
+        damping = opts.retardation_time * stiffness    # Kelvin–Voigt: D = eta K (docs/model.md §3.7)
+
     psi_map = to_dyn(psi_a, psi_c)
     psi_slope_map = to_dyn(dpsi_a, dpsi_c)
     gamma_map = to_dyn(gam_a, gam_c)
@@ -511,6 +570,10 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
         gamma_map=gamma_map, psi_slope_root=psi_slope_root, gamma_root=gamma_root,
         rot_mass=rot_mass, rot_coupling=rot_coupling,
     )
+    if damping is not None:
+        arrays["damping"] = damping
+    if psi_root is not None:
+        arrays["psi_root"] = psi_root
     for a in arrays.values():
         a.setflags(write=False)
     return Model(

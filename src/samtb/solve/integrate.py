@@ -121,7 +121,12 @@ def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.
     force = kin.jy.T @ (acc * load) + kin.jx.T @ (speed**2 * load)
     full = np.zeros(n)
     full[: model.n_translational] = force
-    return np.linalg.solve(model.stiffness, full), mass
+    k = model.stiffness
+    if model.psi_root is not None:
+        # a free hinge has a rigid mode (K singular): scale the tolerances as if a spring EI(0)/l held it
+        k = k + (model.properties_at_nodes.bending_stiffness[0] / model.beam.length) * np.outer(
+            model.psi_root, model.psi_root)
+    return np.linalg.solve(k, full), mass
 
 
 def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0) -> float:
@@ -176,7 +181,7 @@ class _System:
             _, th_d, th_dd = self.motion(t)
             qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd)
             out = [qd, qdd]
-        if model.retardation_time:
+        if model.damped:
             out.append([model.dissipation_rate(qd)])
         return np.concatenate(out)
 
@@ -315,7 +320,7 @@ def simulate_model(
         y0 = np.concatenate([[motion.initial_angle], q0, [motion.initial_speed], qd0])
     else:
         y0 = np.concatenate([q0, qd0])
-    if model.retardation_time:
+    if model.damped:
         y0 = np.append(y0, 0.0)
     if system.free:
         mass0, _ = model.mass_and_bias(q0, qd0, motion.initial_speed)
@@ -331,7 +336,7 @@ def simulate_model(
         # so that the error test samples every phase of the profile (none is stepped over)
         max_step = min(max_step, motion.max_step)
     atol = _atol_vector(model, motion, duration, tolerances)
-    if model.retardation_time:
+    if model.damped:
         atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
     jac_scale = atol / tolerances.rtol
     if method not in _SOLVERS:
@@ -360,7 +365,7 @@ def simulate_model(
     t_out = t_eval[: run.filled]
     out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
     # the dissipated energy is the last state of a damped model (see the module docstring)
-    out["dissipated_energy"] = (run.samples[: run.filled, -1].copy() if model.retardation_time
+    out["dissipated_energy"] = (run.samples[: run.filled, -1].copy() if model.damped
                                 else np.zeros(t_out.size))
     result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
     if run.failure is not None:

@@ -26,7 +26,8 @@ so after editing those laws, touch this file (or clear ``__pycache__``) to recom
 ``pack(model, motion)`` gathers a model and a motion into a :class:`KernelArgs` record, the
 named fields the kernels read; the state layout is the one of :mod:`samtb.solve.integrate`
 (prescribed ``[q, q_dot]``, free ``[theta, q, theta_dot, q_dot]``; a damped model appends the
-dissipated energy, ``[..., D]``, :math:`\dot D = \eta\dot q^TK\dot q`).
+dissipated energy, ``[..., D]``, :math:`\dot D = \dot q^TD\dot q` with the damping matrix
+:math:`D = \eta K_\mathrm{material} + c\,gg^T`, docs/model.md §3.7, §3.8).
 """
 
 from __future__ import annotations
@@ -120,6 +121,9 @@ class KernelArgs(NamedTuple):
     stiffness: np.ndarray
     rot_mass: np.ndarray
     rot_coupling: np.ndarray
+    # constant damping matrix D [N m s, N s] of R = 1/2 qdot^T D qdot (eta K_material + hinge c g g^T,
+    # docs/model.md §3.7, §3.8); (0, 0) undamped. A damped model appends the dissipated energy to the state.
+    damping: np.ndarray = np.zeros((0, 0))
 
 
 class OutputArgs(NamedTuple):
@@ -130,6 +134,8 @@ class OutputArgs(NamedTuple):
     psi_slope_root: np.ndarray
     ei0: float                  # EI at the root [N m^2]
     length: float               # l [m]
+    hinge_stiffness: float = 0.0  # hinge spring k [N m/rad] (docs/model.md §3.8)
+    psi_root: np.ndarray = np.zeros(0)  # psi(0) = psi_root @ q [rad]; empty for a clamped root
 
 
 def compiled_cache_present() -> bool:
@@ -193,6 +199,7 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
         phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
         node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
         rot_coupling=c(model.rot_coupling),
+        damping=c(model.damping) if model.damped else np.zeros((0, 0)),
     )
 
 
@@ -205,8 +212,10 @@ def pack_outputs(model: Model) -> OutputArgs:
         rot = np.zeros(0)
     ei0 = float(model.beam.properties(np.zeros(1)).bending_stiffness[0])
     c = np.ascontiguousarray
+    hinge = {} if model.psi_root is None else dict(hinge_stiffness=float(model.root.stiffness),
+                                                   psi_root=c(model.psi_root))
     return OutputArgs(rot_nodes=c(rot, dtype=float), psi_map=c(model.psi_map),
-                      psi_slope_root=c(model.psi_slope_root), ei0=ei0, length=length)
+                      psi_slope_root=c(model.psi_slope_root), ei0=ei0, length=length, **hinge)
 
 
 _spin_up = njit(cache=True)(spin_up_law)
@@ -379,17 +388,18 @@ def _assemble(args, q, qd, theta_dot):
         mass[1:, 1:] += args.rot_mass
         mass[0, 1:] += args.rot_coupling
         mass[1:, 0] += args.rot_coupling
-    eta = args.retardation_time
+    damp = args.damping
+    damped = damp.shape[0] != 0
     for a in range(n):
         s = 0.0
         for b in range(n):
             s += stiff[a, b] * q[b]
         h[1 + a] += s
-        if eta != 0.0:   # dR/dqdot, R = 1/2 eta qdot^T K qdot (docs/model.md §3.7)
+        if damped:   # dR/dqdot, R = 1/2 qdot^T D qdot (docs/model.md §3.7, §3.8)
             sd = 0.0
             for b in range(n):
-                sd += stiff[a, b] * qd[b]
-            h[1 + a] += eta * sd
+                sd += damp[a, b] * qd[b]
+            h[1 + a] += sd
     tip = (r0 + ig[m, 0], ig[m, 1])
     return mass, h, x, y, jx, jy, xd, yd, xc, yc, tip
 
@@ -436,15 +446,15 @@ def mass_and_bias(args, q, qd, theta_dot):
 
 @njit(cache=True)
 def _dissipation_rate(args, qd):
-    """eta qdot^T K qdot [W], the rate of the dissipated energy (the last state of a damped model)."""
-    stiff = args.stiffness
+    """qdot^T D qdot [W], the rate of the dissipated energy (the last state of a damped model)."""
+    damp = args.damping
     s = 0.0
     for a in range(args.n):
         r = 0.0
         for b in range(args.n):
-            r += stiff[a, b] * qd[b]
+            r += damp[a, b] * qd[b]
         s += qd[a] * r
-    return args.retardation_time * s
+    return s
 
 
 @njit(cache=True)
@@ -453,7 +463,7 @@ def rhs(t, y, args):
     (a damped model carries the dissipated energy as its last state)."""
     n = args.n
     out = np.empty(y.size)
-    damped = args.retardation_time != 0.0
+    damped = args.damping.shape[0] != 0
     if not args.free:
         q = y[:n].copy()
         qd = y[n : 2 * n].copy()
@@ -510,7 +520,7 @@ def outputs(args, extra, t, states, drive):
     :math:`a = J\ddot q + b + \ddot\theta(-y, x)`, gives the root loads by force summation
     (the hub on the beam, about the root point, counter-clockwise; rotary inertia adds
     :math:`\int\rho I(\ddot\theta + \ddot\psi)ds` to the moment), :math:`EI(0)\psi'(0)` the
-    elastic root moment, :math:`\tfrac12 v^T\mathcal M v` and :math:`\tfrac12 q^TKq` the energies,
+    elastic root moment (a hinged root: its spring moment :math:`k\psi(0)`, docs/model.md §3.8), :math:`\tfrac12 v^T\mathcal M v` and :math:`\tfrac12 q^TKq` the energies,
     :math:`(\mathcal M v)_0` the angular momentum. Columns in :data:`OUTPUT_COLUMNS`.
     """
     na, ne, n = args.n_alpha, args.n_epsilon, args.n
@@ -561,6 +571,8 @@ def outputs(args, extra, t, states, drive):
         out[i, 7] = -(ay @ mw)
         out[i, 8] = -moment
         out[i, 9] = extra.ei0 * (extra.psi_slope_root @ q)
+        if extra.psi_root.size:    # a hinge transmits its spring moment k psi(0) (docs/model.md §3.8)
+            out[i, 9] = extra.hinge_stiffness * (extra.psi_root @ q)
         out[i, 10] = 0.5 * (v @ mv)
         out[i, 11] = 0.5 * (q @ (stiff @ q))
         out[i, 12] = mv[0]
