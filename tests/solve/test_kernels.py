@@ -186,3 +186,49 @@ def test_compiled_rhs_equals_numpy_with_damping(theory, basis, rot, motion):
     _, h0 = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, basis=basis,
                                                           rotary_inertia=rot)).mass_and_bias(q, qd, 1.3)
     assert np.allclose(h[1:] - h0[1:], 2e-3 * model.stiffness @ qd, rtol=1e-12, atol=1e-12 * np.abs(h).max())
+
+
+@pytest.mark.parametrize("theory,rot,root", [
+    ("euler-bernoulli", False, (250.0, 3.0)), ("timoshenko", True, (250.0, 3.0)), ("timoshenko", False, (250.0, 0.0)),
+])
+@pytest.mark.parametrize("eta", [0.0, 2e-3])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.constant(2.0, initial_speed=1.0)], ids=["spinup", "free"])
+def test_compiled_rhs_equals_numpy_with_a_hinge(theory, rot, root, eta, motion):
+    """A hinged root (docs/model.md §3.8): spring in K, damper and Kelvin–Voigt in the damping matrix D. The
+    kernel's rhs equals the numpy source's to 1e-10 of its largest entry, M and h to 1e-13, the dissipated-energy
+    rate qdot^T D qdot to 1e-12; the hinge moment output is k psi(0)."""
+    from samtb.model.root import RootCondition
+
+    if theory == "timoshenko" and not rot and eta:
+        pytest.skip("refused: Kelvin–Voigt with a hinge spring on a condensed shear field (test_hinge.py)")
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(theory=theory, modes=4, rotary_inertia=rot,
+                                                          retardation_time=eta), root=RootCondition("hinged", *root))
+    system = _System(model, motion)
+    rng = np.random.default_rng(7)
+    size = 2 * model.n + (2 if system.free else 0) + (1 if model.damped else 0)
+    y = 0.05 * rng.standard_normal(size)
+    args = kernels.pack(model, motion)
+    for t in (0.3, 7.0):
+        ref = system(t, y)
+        got = kernels.rhs(t, y, args)
+        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
+        if model.damped:
+            assert abs(got[-1] - ref[-1]) <= 1e-12 * abs(ref[-1]) and ref[-1] > 0
+    start = 1 if system.free else 0
+    q, qd = y[start : start + model.n], y[start + model.n + start : start + 2 * model.n + start]
+    mass, h = model.mass_and_bias(q, qd, 1.3)
+    mk, hk = kernels.mass_and_bias(args, q.copy(), qd.copy(), 1.3)
+    assert np.allclose(mk, mass, rtol=1e-13, atol=1e-13 * np.abs(mass).max())
+    assert np.allclose(hk, h, rtol=1e-13, atol=1e-13 * np.abs(h).max())
+    out = kernels.outputs(args, kernels.pack_outputs(model), np.array([0.3]), y[None, : size - model.damped],
+                          kernels.hub_history(args, np.array([0.3])))
+    col = kernels.OUTPUT_COLUMNS.index("root_bending_moment_elastic")
+    assert out[0, col] == pytest.approx(root[0] * (model.psi_root @ q), rel=1e-13)
+    assert typeof_equal(args, kernels.pack(build_model(BEAM, Hub(0, 0), ModelOptions(modes=3)), motion))
+
+
+def typeof_equal(a, b):
+    """A hinged or damped model packs to the numba type of a clamped undamped one: no recompilation."""
+    from numba import typeof
+
+    return typeof(a) == typeof(b)

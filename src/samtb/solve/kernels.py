@@ -199,7 +199,8 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
         phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
         node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
         rot_coupling=c(model.rot_coupling),
-        damping=c(model.damping) if model.damped else np.zeros((0, 0)),
+        # a writable copy either way: numba types read-only arrays apart (one kernel type for every model)
+        damping=np.array(model.damping, dtype=float, order="C") if model.damped else np.zeros((0, 0)),
     )
 
 
@@ -213,7 +214,7 @@ def pack_outputs(model: Model) -> OutputArgs:
     ei0 = float(model.beam.properties(np.zeros(1)).bending_stiffness[0])
     c = np.ascontiguousarray
     hinge = {} if model.psi_root is None else dict(hinge_stiffness=float(model.root.stiffness),
-                                                   psi_root=c(model.psi_root))
+                                                   psi_root=np.array(model.psi_root, dtype=float))
     return OutputArgs(rot_nodes=c(rot, dtype=float), psi_map=c(model.psi_map),
                       psi_slope_root=c(model.psi_slope_root), ei0=ei0, length=length, **hinge)
 
