@@ -247,6 +247,7 @@ SCHEMAS = {
     "motion.torque": [config.PulseIn, config.TorqueTableIn],
     "simulation": [config.SimulationIn], "dimensionless": [config.DimensionlessIn],
     "vibration": [config.VibrationIn], "damping": [config.DampingIn],
+    "root": [config.RootIn],
 }
 
 
