@@ -30,6 +30,7 @@ Schema (SI units; see README and ``examples/``)::
     [[point_mass]]  position, mass, moment_of_inertia, offset: point masses on the beam (an array of tables)
     [loads]      gravity, tip_force, tip_force_frame, tip_moment, distributed_force and their
                  *_table = "FILE.csv" (t, factor): gravity and external loads (docs/model.md §3.9)
+    [root]       kind = "clamped" | "hinged", stiffness (N m/rad), damping (N m s/rad)
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ from samtb.model.shaping import SHAPERS, shaper
 from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, STARTS, Tolerances
 from samtb.model.sections import TaperedSection
+from samtb.model.root import ROOT_KINDS, RootCondition
 from samtb.io.properties import read_properties
 from samtb.io.load_tables import read_load_table
 from samtb.model.loads import FRAMES, TABLE_NAMES, Loads
@@ -246,6 +248,12 @@ class PointMassIn(_Strict):
     mass: Positive
     moment_of_inertia: NonNegative = 0.0
     offset: NonNegative = 0.0
+class RootIn(_Strict):
+    """``[root]``: the root condition (docs/case-files.md, docs/model.md §3.10)."""
+
+    kind: Literal[ROOT_KINDS] = "clamped"
+    stiffness: NonNegative = 0.0
+    damping: NonNegative = 0.0
 
 
 @dataclass(frozen=True)
@@ -286,7 +294,7 @@ def _motion_start(table) -> str | None:
 _MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
 _TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping",
-           "point_mass", "loads")
+           "point_mass", "loads", "root")
 
 
 @dataclass(frozen=True)
@@ -505,6 +513,8 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
             except ValueError as exc:
                 raise CaseError("material", data["material"], str(exc)) from None
     point_masses = _point_masses(data["point_mass"], beam, dimensionless) if "point_mass" in data else ()
+    if "root" in data:
+        options = _root(_parse(RootIn, data["root"], "root"), beam, options)
     damping = None
     if "damping" in data:
         damping = _damping(_parse(DampingIn, data["damping"], "damping"), beam, hub, options, point_masses)
@@ -572,6 +582,26 @@ def _point_masses(tables, beam, dimensionless) -> tuple:
 
 
 def _damping(d: DampingIn, beam, hub, options: ModelOptions, point_masses=()) -> Damping:
+def _root(r: RootIn, beam, options: ModelOptions) -> ModelOptions:
+    """The options with the root condition of ``[root]`` (checks that name the key; docs/model.md §3.10)."""
+    if r.kind == "clamped":
+        for key in ("stiffness", "damping"):
+            if getattr(r, key):
+                raise CaseError(f"root.{key}", getattr(r, key), "applies only to a hinged root (root.kind = \"hinged\")")
+        return options
+    if beam is None:
+        raise CaseError("root.kind", r.kind, "a hinged root needs a dimensional case ([beam] and [material])")
+    if options.basis != "default":
+        raise CaseError("root.kind", r.kind, f"needs model.basis = \"default\" (model.basis is {options.basis!r}: "
+                        "the paper's sines vanish at the root and cannot rotate about the hinge)")
+    if r.damping and options.theory == "timoshenko" and not options.rotary_inertia:
+        raise CaseError("root.damping", r.damping, "a hinge damper on a Timoshenko beam needs model.rotary_inertia = "
+                        "true, or model.theory = \"euler-bernoulli\" (the condensed section rotation cannot carry "
+                        "a damper, docs/model.md §3.10)")
+    return replace(options, root=RootCondition(r.kind, float(r.stiffness), float(r.damping)))
+
+
+def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
     """The retardation time of ``[damping]``: given, or eta = 2 zeta / omega_k (stiffness-proportional damping
     gives mode k the ratio zeta_k = eta omega_k / 2) with omega_k of the non-rotating bending problem."""
     if beam is None:
@@ -581,6 +611,11 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions, point_masses=()) ->
     if d.ratio is None:
         if "mode" in d.model_fields_set:
             raise CaseError("damping.mode", d.mode, "applies to damping.ratio only")
+        if d.retardation_time and options.root.hinged and options.root.stiffness \
+                and options.theory == "timoshenko" and not options.rotary_inertia:
+            raise CaseError("damping.retardation_time", d.retardation_time, "structural damping with a hinge spring "
+                            "on a Timoshenko beam needs model.rotary_inertia = true or model.theory = "
+                            "\"euler-bernoulli\" (docs/model.md §3.10)")
         return Damping(float(d.retardation_time or 0.0))
     from samtb.analysis.bending import bending_problem_from_model   # io comes after analysis
     from samtb.model.equations import build_model
@@ -593,6 +628,13 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions, point_masses=()) ->
         raise CaseError("damping.mode", d.mode, f"must lie in 1..{problem.size} (the bending modes of the basis; "
                         "raise [model] modes for more)")
     omega = float(problem.solve(0.0, d.mode).frequencies[d.mode - 1])
+    if options.root.hinged and not omega > 1e-9 * float(problem.solve(0.0, problem.size).frequencies[-1]):
+        raise CaseError("damping.mode", d.mode, "that mode of the beam at rest has no frequency (the rigid rotation "
+                        "about a hinge without spring): choose another mode or give damping.retardation_time")
+    if options.root.hinged and options.root.stiffness and options.theory == "timoshenko" \
+            and not options.rotary_inertia:
+        raise CaseError("damping.ratio", d.ratio, "structural damping with a hinge spring on a Timoshenko beam "
+                        "needs model.rotary_inertia = true or model.theory = \"euler-bernoulli\" (docs/model.md §3.10)")
     return Damping(2.0 * d.ratio / omega, float(d.ratio), int(d.mode), omega)
 
 
@@ -659,7 +701,7 @@ DEFAULT_KINDS: dict[str, str | None] = {"material": "homogeneous", "motion": Non
 
 _SINGLE_TABLES = {"hub": HubIn, "beam": BeamIn, "model": ModelIn, "simulation": SimulationIn,
                   "dimensionless": DimensionlessIn, "vibration": VibrationIn, "damping": DampingIn,
-                  "point_mass": PointMassIn, "loads": LoadsIn}
+                  "point_mass": PointMassIn, "loads": LoadsIn, "root": RootIn}
 _KIND_MODELS = {"material": _MATERIALS, "motion": _MOTIONS}
 #: Free-form tables validated later with one of these models (``motion.torque``: see :func:`_motion`).
 _LATE_MODELS = {"torque": (PulseIn, TorqueTableIn)}

@@ -125,9 +125,14 @@ def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.
     force = kin.jy.T @ (acc * load) + kin.jx.T @ (speed**2 * load)
     full = np.zeros(n)
     full[: model.n_translational] = force
+    k = model.stiffness
+    if model.psi_root is not None:
+        # a free hinge has a rigid mode (K singular): scale the tolerances as if a spring EI(0)/l held it
+        k = k + (model.properties_at_nodes.bending_stiffness[0] / model.beam.length) * np.outer(
+            model.psi_root, model.psi_root)
     if model.loads.active:
         full += _load_scale(model, motion, duration)
-    return np.linalg.solve(model.stiffness, full), mass
+    return np.linalg.solve(k, full), mass
 
 
 def _load_scale(model: Model, motion: Motion, duration: float) -> np.ndarray:
@@ -273,7 +278,7 @@ class _System:
                 forces = terms.gravity + terms.explicit
             qdd, _ = model.accelerations_prescribed(q, qd, th_d, th_dd, forces)
             out = [qd, qdd]
-        if model.retardation_time:
+        if model.damped:
             out.append([model.dissipation_rate(qd)])
         if self.loaded:   # the external work W (docs/model.md §3.9): Q_explicit . v + dV/dt
             out.append([terms.explicit[0] * th_d + terms.explicit[1:] @ qd + terms.potential_rate])
@@ -427,7 +432,7 @@ def simulate_model(
         y0 = np.concatenate([[motion.initial_angle], q0, [motion.initial_speed], qd0])
     else:
         y0 = np.concatenate([q0, qd0])
-    if model.retardation_time:
+    if model.damped:
         y0 = np.append(y0, 0.0)
     if model.loads.active:
         y0 = np.append(y0, 0.0)       # the external work W [J]
@@ -445,7 +450,7 @@ def simulate_model(
         # so that the error test samples every phase of the profile (none is stepped over)
         max_step = min(max_step, motion.max_step)
     atol = _atol_vector(model, motion, duration, tolerances)
-    if model.retardation_time:
+    if model.damped:
         atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
     if model.loads.active:
         atol = np.append(atol, _work_atol(model, motion, duration, tolerances, q0))
@@ -477,7 +482,7 @@ def simulate_model(
     out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
     # the dissipated energy is the last state of a damped model (see the module docstring)
     d_col = -2 if model.loads.active else -1
-    out["dissipated_energy"] = (run.samples[: run.filled, d_col].copy() if model.retardation_time
+    out["dissipated_energy"] = (run.samples[: run.filled, d_col].copy() if model.damped
                                 else np.zeros(t_out.size))
     if model.loads.active:   # gravity's potential from the state, the external work from its own state
         states = np.ascontiguousarray(run.samples[: run.filled], dtype=float)
