@@ -581,7 +581,6 @@ def _point_masses(tables, beam, dimensionless) -> tuple:
     return tuple(out)
 
 
-def _damping(d: DampingIn, beam, hub, options: ModelOptions, point_masses=()) -> Damping:
 def _root(r: RootIn, beam, options: ModelOptions) -> ModelOptions:
     """The options with the root condition of ``[root]`` (checks that name the key; docs/model.md §3.10)."""
     if r.kind == "clamped":
@@ -601,7 +600,7 @@ def _root(r: RootIn, beam, options: ModelOptions) -> ModelOptions:
     return replace(options, root=RootCondition(r.kind, float(r.stiffness), float(r.damping)))
 
 
-def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
+def _damping(d: DampingIn, beam, hub, options: ModelOptions, point_masses=()) -> Damping:
     """The retardation time of ``[damping]``: given, or eta = 2 zeta / omega_k (stiffness-proportional damping
     gives mode k the ratio zeta_k = eta omega_k / 2) with omega_k of the non-rotating bending problem."""
     if beam is None:
