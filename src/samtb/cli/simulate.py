@@ -75,7 +75,25 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
         click.echo(f"final           u_tip = {result.u_tip[-1]:.6g} m, v_tip = {result.v_tip[-1]:.6g} m, "
                    f"theta_dot = {result.theta_dot[-1]:.6g} rad/s")
         click.echo(f"max |torque|    {abs(result.torque).max():.6g} N m")
+        residual = residual_vibration(case.motion, result)
+        if residual is not None:
+            click.echo(residual)
         click.echo(f"wrote           {output}" + ("" if no_plot else f", {plot_path}"))
+
+
+def residual_vibration(motion, result) -> str | None:
+    """For a pd hub, the residual tip vibration: max |v_tip - its mean| once the reference has stopped."""
+    from samtb.model.motion import PDHub
+
+    if not isinstance(motion, PDHub):
+        return None
+    end = motion.reference_duration
+    after = result.t >= end
+    if not after.any():
+        return f"residual        (the run ends before the reference stops at t = {end:.4g} s)"
+    v = result.v_tip[after]
+    return (f"residual        max |v_tip - mean| = {abs(v - v.mean()).max():.6g} m after the reference "
+            f"stops (t >= {end:.4g} s)")
 
 
 def tabulated_summary(case) -> str:

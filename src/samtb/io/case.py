@@ -22,6 +22,7 @@ Schema (SI units; see README and ``examples/``)::
     [motion]     kind = "spin-up" (omega, ramp_time) | "constant" (omega)
                  | "slew" (angle, slew_time, start_time, profile, accel_fraction)
                  | "table" (time, angle) | "free" (torque, initial_speed, initial_angle)
+                 | "pd" (target, kp, kd, ki, torque_limit, strain_gain, slew_time, profile, shaper, ...)
     [simulation] duration, output_step, rtol, atol_slope, atol_strain, method, engine, max_step
     [dimensionless]  a dimensionless vibration case (samtb.analysis.vibration)
     [vibration]  speeds (rad/s) for the frequency analysis of a dimensional case
@@ -45,7 +46,7 @@ from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
 from samtb.model.bases import BASES
 from samtb.model.equations import THEORIES, ModelOptions
 from samtb.model.shaping import SHAPERS, shaper
-from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, Slew, SpinUp, TabulatedMotion
+from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, PDHub, Slew, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, Tolerances
 from samtb.model.sections import TaperedSection
 from samtb.io.properties import read_properties
@@ -173,6 +174,26 @@ class FreeIn(_Strict):
     initial_angle: float = 0.0
 
 
+class PDIn(_Strict):
+    """``[motion] kind = "pd"``: a free hub under the PD/PID law of samtb.model.motion.PDHub (docs/control.md)."""
+
+    kind: Literal["pd"]
+    target: float
+    kp: NonNegative
+    kd: NonNegative
+    ki: NonNegative = 0.0
+    torque_limit: Optional[Positive] = None
+    strain_gain: Annotated[float, Field(ge=0, lt=1)] = 0.0   # g >= 1 leaves the hub no net inertia (docs/control.md)
+    slew_time: NonNegative = 0.0
+    profile: Literal[tuple(SLEW_PROFILES)] = "cycloidal"
+    accel_fraction: Annotated[float, Field(gt=0, le=0.5)] = 1.0 / 3.0
+    shaper: Optional[Literal[tuple(SHAPERS)]] = None
+    shaper_frequency: Optional[Positive] = None
+    shaper_damping: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    initial_speed: float = 0.0
+    initial_angle: float = 0.0
+
+
 class SimulationIn(_Strict):
     duration: Positive
     output_step: Positive
@@ -233,7 +254,7 @@ class Damping:
         return text
 
 
-_MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn}
+_MOTIONS = {"spin-up": SpinUpIn, "constant": ConstantIn, "slew": SlewIn, "table": TableIn, "free": FreeIn, "pd": PDIn}
 _MATERIALS = {"homogeneous": HomogeneousIn, "power-law": PowerLawIn, "polynomial": PolynomialIn}
 _TABLES = ("hub", "beam", "material", "model", "motion", "simulation", "dimensionless", "vibration", "damping")
 
@@ -355,6 +376,8 @@ def _motion(table: dict):
             return TabulatedMotion(tuple(m.time), tuple(m.angle))
         except ValueError as exc:
             raise CaseError("motion.time", m.time, str(exc)) from None
+    if kind == "pd":
+        return _pd(m)
     kw = dict(initial_speed=m.initial_speed, initial_angle=m.initial_angle)
     if isinstance(m.torque, float):
         return FreeHub.constant(m.torque, **kw)
@@ -365,6 +388,27 @@ def _motion(table: dict):
         return FreeHub.table(torque.time, torque.value, **kw)
     except ValueError as exc:
         raise CaseError("motion.torque.time", torque.time, str(exc)) from None
+
+
+def _pd(m: PDIn) -> PDHub:
+    """The PDHub of ``[motion] kind = "pd"``; keys that need another one are errors naming them."""
+    if m.kp == 0.0 and m.kd == 0.0 and m.ki == 0.0:
+        raise CaseError("motion.kp", m.kp, "a pd hub needs a gain: kp, kd or ki > 0")
+    if m.slew_time == 0.0:
+        for key in ("profile", "accel_fraction", "shaper"):
+            if key in m.model_fields_set:
+                raise CaseError(f"motion.{key}", getattr(m, key),
+                                "needs motion.slew_time > 0 (without it the reference is a step)")
+    if "accel_fraction" in m.model_fields_set and m.profile != "trapezoidal":
+        raise CaseError("motion.accel_fraction", m.accel_fraction,
+                        f"applies only to profile = \"trapezoidal\" (profile is {m.profile!r})")
+    for key in ("shaper_frequency", "shaper_damping"):
+        if key in m.model_fields_set and m.shaper is None:
+            raise CaseError(f"motion.{key}", getattr(m, key), "applies only with motion.shaper")
+    return PDHub(target=m.target, kp=m.kp, kd=m.kd, ki=m.ki,
+                 torque_limit=math.inf if m.torque_limit is None else m.torque_limit, strain_gain=m.strain_gain,
+                 slew_time=m.slew_time, profile=m.profile, accel_fraction=m.accel_fraction,
+                 initial_speed=m.initial_speed, initial_angle=m.initial_angle)
 
 
 def _tabulated_beam(beam_in: BeamIn, data: dict, base_dir) -> Beam:
@@ -455,7 +499,7 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         options = replace(options, retardation_time=damping.retardation_time)
     if "motion" in data:
         motion = _motion(data["motion"])
-        if isinstance(motion, Slew) and data["motion"].get("shaper") is not None:
+        if isinstance(motion, (Slew, PDHub)) and data["motion"].get("shaper") is not None:
             motion = _shaped(motion, data["motion"], beam, hub, options)
     if "simulation" in data:
         s = _parse(SimulationIn, data["simulation"], "simulation")
@@ -491,7 +535,7 @@ def _damping(d: DampingIn, beam, hub, options: ModelOptions) -> Damping:
     return Damping(2.0 * d.ratio / omega, float(d.ratio), int(d.mode), omega)
 
 
-def _shaped(motion: Slew, table: dict, beam, hub, options: ModelOptions) -> Slew:
+def _shaped(motion, table: dict, beam, hub, options: ModelOptions):
     """The slew with its ``[motion] shaper``: at ``shaper_frequency``, or else at the natural frequency of the
     case's first flexible mode, the model linearised at rest (hub held, speed 0; docs/model.md §5)."""
     name, zeta = table["shaper"], float(table.get("shaper_damping", 0.0))

@@ -41,7 +41,8 @@ import numpy as np
 from samtb.model.shaping import Shaper
 
 __all__ = ["SpinUp", "ConstantSpeed", "CallableMotion", "TabulatedMotion", "FreeHub", "Motion", "Prescribed",
-           "spin_up_law", "constant_speed_law", "sine_pulse_law", "Slew", "slew_law", "shaped_slew_law", "SLEW_PROFILES"]
+           "spin_up_law", "constant_speed_law", "sine_pulse_law", "Slew", "slew_law", "shaped_slew_law", "SLEW_PROFILES",
+           "PDHub", "pd_law", "pd_reference"]
 
 #: Codes of the slew profiles (plain ints: the compiled kernel takes them as a law parameter).
 CYCLOIDAL, BANG_BANG, TRAPEZOIDAL = 0, 1, 2
@@ -116,6 +117,40 @@ def shaped_slew_law(angle, slew_time, start_time, profile, accel_fraction, ampli
         thd += a * xd
         thdd += a * xdd
     return th, thd, thdd
+
+
+def pd_law(kp: float, kd: float, ki: float, torque_limit: float, strain_gain: float, error: float,
+           error_rate: float, integral: float, root_moment: float) -> float:
+    r"""Hub torque [N m] of the PD/PID law with strain feedback and saturation (:class:`PDHub`):
+
+    .. math::
+
+        	au = \mathrm{sat}_{	au_{max}}ig(k_p e + k_d\dot e + k_i z - g\,M_rig), \qquad
+        e = 	heta_{ref} - 	heta,\ z = \int_0^t e\,dt,\ M_r = EI(0)\psi'(0)
+
+    (``error`` e [rad], ``error_rate`` [rad/s], ``integral`` z [rad s], ``root_moment`` M_r [N m], the
+    elastic root bending moment; ``torque_limit`` [N m], ``math.inf`` for none; docs/control.md).
+    """
+    tau = kp * error + kd * error_rate + ki * integral - strain_gain * root_moment
+    if tau > torque_limit:
+        return torque_limit
+    if tau < -torque_limit:
+        return -torque_limit
+    return tau
+
+
+def pd_reference(start, change, slew_time, profile, accel_fraction, amplitudes, times, t):
+    r"""(theta_ref, theta_ref_dot) of a :class:`PDHub`: ``start`` + the slew of :func:`slew_law` by ``change``
+    over ``slew_time`` from t = 0 (shaped by the impulses ``amplitudes``, ``times`` if any, in the order of
+    :func:`shaped_slew_law`); ``slew_time`` 0 is a step to ``start + change`` at t = 0."""
+    if slew_time == 0.0:
+        return start + change, 0.0
+    th = thd = 0.0
+    for a, d in zip(amplitudes, times):
+        x, xd, _ = slew_law(change, slew_time, d, profile, accel_fraction, t)
+        th += a * x
+        thd += a * xd
+    return start + th, thd
 
 
 @dataclass(frozen=True)
@@ -337,6 +372,88 @@ class _TorqueTable:
     def __call__(self, t):
         t = min(max(t, self.time[0]), self.time[-1])
         return float(self._f(t))
+
+
+@dataclass(frozen=True)
+class PDHub(FreeHub):
+    r"""A free hub driven by the PD/PID law :func:`pd_law` towards ``target`` [rad] (docs/control.md).
+
+    Gains ``kp`` [N m/rad], ``kd`` [N m s/rad], ``ki`` [N m/(rad s)] (``ki`` > 0 appends the integral of the
+    error, z [rad s], as the last state), ``torque_limit`` [N m] (saturation; ``math.inf``: none),
+    ``strain_gain`` g [-] (N m of torque per N m of elastic root bending moment, :math:`	au \mathrel{-}= g M_r`).
+    The reference (:func:`pd_reference`) runs from ``initial_angle`` to ``target``: a step at t = 0 when
+    ``slew_time`` is 0, else the rest-to-rest ``profile`` of :class:`Slew` over ``slew_time`` [s] (with
+    ``accel_fraction``), convolved with ``shaper`` if given. ``torque`` (of :class:`FreeHub`) is unused.
+    """
+
+    target: float = 0.0
+    kp: float = 0.0
+    kd: float = 0.0
+    ki: float = 0.0
+    torque_limit: float = math.inf
+    strain_gain: float = 0.0
+    slew_time: float = 0.0
+    profile: str = "cycloidal"
+    accel_fraction: float = 1.0 / 3.0
+    shaper: Optional[Shaper] = None
+
+    def __post_init__(self):
+        for name in ("target", "initial_angle", "initial_speed", "strain_gain"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+        for name in ("kp", "kd", "ki", "slew_time"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not self.torque_limit > 0:      # inf allowed: no saturation
+            raise ValueError(f"torque_limit must be > 0, got {self.torque_limit!r}")
+        if self.profile not in SLEW_PROFILES:
+            raise ValueError(f"profile must be one of {tuple(SLEW_PROFILES)}, got {self.profile!r}")
+        if not 0.0 < self.accel_fraction <= 0.5:
+            raise ValueError(f"accel_fraction must be in (0, 0.5], got {self.accel_fraction!r}")
+        if self.shaper is not None and not isinstance(self.shaper, Shaper):
+            raise ValueError(f"shaper must be a samtb.model.shaping.Shaper or None, got {self.shaper!r}")
+        if self.shaper is not None and self.slew_time == 0.0:
+            raise ValueError("a shaper needs slew_time > 0 (a shaped step is not a rest-to-rest reference)")
+
+    @property
+    def code(self) -> int:
+        """The reference profile's code for :func:`slew_law`."""
+        return SLEW_PROFILES[self.profile]
+
+    @property
+    def fraction(self) -> float:
+        """The accelerating fraction f of the reference (1/2 for bang-bang)."""
+        return 0.5 if self.profile == "bang-bang" else float(self.accel_fraction)
+
+    @property
+    def impulses(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """(amplitudes, times [s]) of the reference's shaper; one unit impulse at 0 unshaped."""
+        if self.shaper is None:
+            return (1.0,), (0.0,)
+        return tuple(float(a) for a in self.shaper.amplitudes), tuple(float(d) for d in self.shaper.times)
+
+    @property
+    def reference_duration(self) -> float:
+        """Time [s] when the reference comes to rest at ``target``: ``slew_time`` plus the shaper's last impulse."""
+        return self.slew_time + (0.0 if self.shaper is None else self.shaper.duration)
+
+    @property
+    def integral(self) -> bool:
+        """Whether the state carries the integral of the error (``ki`` > 0)."""
+        return self.ki != 0.0
+
+    def reference(self, t: float):
+        """(theta_ref [rad], theta_ref_dot [rad/s]) at ``t`` (:func:`pd_reference`)."""
+        a, d = self.impulses
+        return pd_reference(float(self.initial_angle), float(self.target - self.initial_angle), float(self.slew_time),
+                            self.code, self.fraction, a, d, t)
+
+    def law(self, t: float, theta: float, theta_dot: float, integral: float, root_moment: float) -> float:
+        """The torque [N m] at ``t`` for the hub state and the elastic root moment (:func:`pd_law`)."""
+        ref, ref_dot = self.reference(t)
+        return pd_law(float(self.kp), float(self.kd), float(self.ki), float(self.torque_limit),
+                      float(self.strain_gain), ref - theta, ref_dot - theta_dot, integral, root_moment)
 
 
 Prescribed = Union[SpinUp, ConstantSpeed, Slew, CallableMotion, TabulatedMotion]

@@ -15,7 +15,8 @@ lets the step follow the bending dynamics while those modes sit at their
 quasi-static (centrifugal) values.
 
 State layout: prescribed hub ``y = [q, q_dot]``; free hub
-``y = [theta, q, theta_dot, q_dot]``. A damped model (``ModelOptions.retardation_time`` > 0)
+``y = [theta, q, theta_dot, q_dot]``; a PID law (:class:`~samtb.model.motion.PDHub` with ``ki``) appends the
+integral of its error ``z`` [rad s] last. A damped model (``ModelOptions.retardation_time`` > 0)
 appends the dissipated energy ``D`` [J], :math:`\dot D = \eta\dot q^TK\dot q`
 (docs/model.md §3.7): integrated with the motion, under the same error control, it is as
 accurate as the motion itself, whereas a quadrature of the sampled power would add the error of
@@ -48,7 +49,8 @@ from scipy.integrate import Radau, BDF
 from samtb.common.errors import SimulationError
 from samtb.solve import kernels, radau
 from samtb.model.equations import Model
-from samtb.model.motion import ConstantSpeed, FreeHub, Motion, Slew
+from samtb.model.motion import ConstantSpeed, FreeHub, Motion, PDHub, Slew
+from samtb.solve.control import SensorReader, call_controller
 from samtb.solve.results import SimulationResult, SolverStats
 from samtb.solve.statics import steady_state  # noqa: F401  (re-exported: the initial state of a constant-speed run)
 
@@ -107,7 +109,9 @@ def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.
     zero = np.zeros(n)
     mass, _ = model.mass_and_bias(zero, zero, 0.0)
     ts = np.linspace(0.0, duration, 401)
-    if isinstance(motion, FreeHub):
+    if isinstance(motion, PDHub):
+        speed, acc = _pd_scales(motion, ts, mass[0, 0])
+    elif isinstance(motion, FreeHub):
         tau = np.abs([motion.torque(t) for t in ts])
         acc = tau.max() / mass[0, 0]
         speed = abs(motion.initial_speed) + np.trapezoid(tau, ts) / mass[0, 0]
@@ -122,6 +126,19 @@ def _static_response(model: Model, motion: Motion, duration: float) -> tuple[np.
     full = np.zeros(n)
     full[: model.n_translational] = force
     return np.linalg.solve(model.stiffness, full), mass
+
+
+def _pd_scales(motion: PDHub, ts: np.ndarray, inertia: float) -> tuple[float, float]:
+    """Hub speed [rad/s] and acceleration [rad/s^2] to expect under a PD law: the reference's, or for a step
+    the rigid second-order response (peak acceleration kp |D| / J, speed |D| sqrt(kp / J)), the
+    acceleration bounded by torque_limit / J."""
+    change = abs(motion.target - motion.initial_angle)
+    if motion.slew_time > 0:
+        rate = np.array([motion.reference(t)[1] for t in ts])
+        speed, acc = np.abs(rate).max(), np.abs(np.diff(rate) / np.diff(ts)).max()
+    else:
+        speed, acc = change * np.sqrt(motion.kp / inertia), motion.kp * change / inertia
+    return abs(motion.initial_speed) + speed, min(acc, motion.torque_limit / inertia)
 
 
 def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0) -> float:
@@ -156,12 +173,28 @@ def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances)
 class _System:
     """First-order right-hand side (numpy path) that counts its evaluations."""
 
-    def __init__(self, model: Model, motion: Motion):
+    def __init__(self, model: Model, motion: Motion, controller=None):
         self.model = model
         self.motion = motion
         self.free = isinstance(motion, FreeHub)
         self.n = model.n
         self.nfev = 0
+        self.controller = controller
+        self.sensors = SensorReader(model, motion) if controller is not None else None
+        # a PID law integrates its error as the last state (not with a controller: it replaces the law)
+        self.integral = controller is None and isinstance(motion, PDHub) and motion.integral
+        if isinstance(motion, PDHub):
+            self._moment_row = kernels.root_moment_row(model)
+
+    def torque(self, t, y):
+        """The free hub's torque [N m] at ``t`` in the state ``y``: the controller's, the PD law's, or torque(t)."""
+        n = self.n
+        if self.controller is not None:
+            return call_controller(self.controller, t, self.sensors(t, y))
+        if isinstance(self.motion, PDHub):
+            z = y[-1] if self.integral else 0.0
+            return self.motion.law(t, y[0], y[n + 1], z, self._moment_row @ y[1 : n + 1])
+        return self.motion.torque(t)
 
     def __call__(self, t, y):
         self.nfev += 1
@@ -169,7 +202,7 @@ class _System:
         if self.free:
             th_d = y[n + 1]
             q, qd = y[1 : n + 1], y[n + 2 : 2 * n + 2]
-            thdd, qdd = model.accelerations_free(q, qd, th_d, self.motion.torque(t))
+            thdd, qdd = model.accelerations_free(q, qd, th_d, self.torque(t, y))
             out = [[th_d], qd, [thdd], qdd]
         else:
             q, qd = y[:n], y[n : 2 * n]
@@ -178,6 +211,8 @@ class _System:
             out = [qd, qdd]
         if model.retardation_time:
             out.append([model.dissipation_rate(qd)])
+        if self.integral:
+            out.append([self.motion.reference(t)[0] - y[0]])
         return np.concatenate(out)
 
 
@@ -195,7 +230,7 @@ def _hub_history(motion: Motion, t: np.ndarray, args: kernels.KernelArgs) -> np.
 
 
 def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *,
-             args: kernels.KernelArgs | None = None) -> dict:
+             args: kernels.KernelArgs | None = None, system: "_System | None" = None) -> dict:
     """Derived histories at the output times, for both engines: :func:`samtb.solve.kernels.outputs`.
 
     ``args``: the kernel record the compiled engine integrated with (default: packed here, for any
@@ -205,7 +240,11 @@ def _outputs(model: Model, motion: Motion, t: np.ndarray, states: np.ndarray, *,
         args = kernels.pack(model, motion, strict=False)
     t = np.ascontiguousarray(t, dtype=float)
     states = np.ascontiguousarray(states, dtype=float)
-    table = kernels.outputs(args, kernels.pack_outputs(model), t, states, _hub_history(motion, t, args))
+    if system is not None and system.controller is not None:   # the controller's torque, from the samples
+        drive = np.array([system.torque(ti, yi) for ti, yi in zip(t, states)], dtype=float).reshape(t.size, 1)
+    else:
+        drive = _hub_history(motion, t, args)
+    table = kernels.outputs(args, kernels.pack_outputs(model), t, states, drive)
     out = {name: table[:, k].copy() for k, name in enumerate(kernels.OUTPUT_COLUMNS)}
     n = model.n
     off = 1 if args.free else 0
@@ -273,6 +312,7 @@ def simulate_model(
     progress=None,
     metadata: dict | None = None,
     engine: str = "auto",
+    controller=None,
 ) -> SimulationResult:
     """Integrate ``model`` under ``motion`` over ``[0, duration]`` s and sample every ``output_step`` s.
 
@@ -294,6 +334,11 @@ def simulate_model(
         Radau IIA as scipy's); "scipy" steps :class:`scipy.integrate.Radau` from
         Python; "auto" takes the compiled engine when numba is installed and the
         hub motion is one the kernel knows (:func:`samtb.solve.kernels.supported`).
+    controller : callable(t, sensors) -> torque [N m], or None
+        Drives a free hub (``motion`` a :class:`~samtb.model.motion.FreeHub` or
+        :class:`~samtb.model.motion.PDHub`, whose law it then replaces) from Python at every right-hand-side
+        evaluation (:mod:`samtb.solve.control`; the scipy engine). Raising or returning a non-finite torque
+        stops the run with :class:`samtb.solve.control.ControllerError` naming the time.
     """
     if not np.isfinite(duration) or duration <= 0:
         raise ValueError(f"duration must be a finite number > 0, got {duration!r}")
@@ -305,7 +350,14 @@ def simulate_model(
         if t_eval[-1] < duration - 1e-12 * duration:
             t_eval = np.append(t_eval, duration)
     t_eval = np.asarray(t_eval, float)
-    system = _System(model, motion)
+    if controller is not None:
+        if not isinstance(motion, FreeHub):
+            raise ValueError(f"a controller drives a free hub (FreeHub or PDHub motion), not {type(motion).__name__}")
+        if not callable(controller):
+            raise ValueError(f"controller must be callable as f(t, sensors) -> torque, got {controller!r}")
+        if engine == "compiled":
+            raise ValueError("a Python controller runs on engine 'scipy' (or 'auto'), not 'compiled'")
+    system = _System(model, motion, controller)
     n = model.n
     if initial_q is None and isinstance(motion, ConstantSpeed) and motion.steady_start:
         initial_q = steady_state(model, motion.omega)
@@ -317,6 +369,8 @@ def simulate_model(
         y0 = np.concatenate([q0, qd0])
     if model.retardation_time:
         y0 = np.append(y0, 0.0)
+    if system.integral:
+        y0 = np.append(y0, 0.0)   # the integral of the PID error starts at 0
     if system.free:
         mass0, _ = model.mass_and_bias(q0, qd0, motion.initial_speed)
         d = 1.0 / np.sqrt(np.diag(mass0))
@@ -333,18 +387,22 @@ def simulate_model(
     atol = _atol_vector(model, motion, duration, tolerances)
     if model.retardation_time:
         atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
+    if system.integral:   # z [rad s]: the angle's tolerance held over the run
+        atol = np.append(atol, atol[0] * duration)
     jac_scale = atol / tolerances.rtol
     if method not in _SOLVERS:
         raise ValueError(f"method must be one of {tuple(_SOLVERS)}, got {method!r}")
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
-    compiled_ok = method == "Radau" and kernels.HAVE_NUMBA and kernels.supported(motion)
+    compiled_ok = method == "Radau" and kernels.HAVE_NUMBA and kernels.supported(motion) and controller is None
     if engine == "compiled" and not compiled_ok:
         raise ValueError("engine 'compiled' needs numba, method 'Radau' and a spin-up, constant-speed, slew, "
                          "constant-torque or pulse-torque hub; use engine 'auto' or 'scipy'")
     compiled = engine != "scipy" and compiled_ok
     # the kernel record, packed once for the integration (compiled engine) and the derived outputs
     args = kernels.pack(model, motion, max_slope, strict=compiled)
+    if controller is not None:   # outputs() must take the controller's torque, not a PD law's
+        args = args._replace(law=kernels.HubLaw(kernels.NO_LAW))
     setup = IntegrationSetup(system=system, y0=y0, duration=float(duration), t_eval=t_eval, rtol=tolerances.rtol,
                              atol=atol, jac_scale=jac_scale, max_step=max_step, max_slope=max_slope, method=method,
                              progress=progress)
@@ -358,9 +416,9 @@ def simulate_model(
         status="failed" if run.failure else "success", message=run.failure or "",
     )
     t_out = t_eval[: run.filled]
-    out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args)
-    # the dissipated energy is the last state of a damped model (see the module docstring)
-    out["dissipated_energy"] = (run.samples[: run.filled, -1].copy() if model.retardation_time
+    out = _outputs(model, motion, t_out, run.samples[: run.filled], args=args, system=system)
+    # the dissipated energy is the state after the motion's in a damped model (see the module docstring)
+    out["dissipated_energy"] = (run.samples[: run.filled, 2 * (n + system.free)].copy() if model.retardation_time
                                 else np.zeros(t_out.size))
     result = SimulationResult(model=model, t=t_out, stats=stats, metadata=dict(metadata or {}), **out)
     if run.failure is not None:

@@ -15,7 +15,9 @@ at the output times by the caller.
 Hub motions and torques known to the kernel (others use the numpy path for the integration):
 
 * prescribed: spin-up (paper eq. 23), constant speed and the rest-to-rest slew (every profile);
-* free hub: constant torque and the smooth sin^2 pulse.
+* free hub: constant torque and the smooth sin^2 pulse;
+* feedback: the PD/PID law of :class:`~samtb.model.motion.PDHub` (:func:`~samtb.model.motion.pd_law`,
+  its reference :func:`~samtb.model.motion.pd_reference`), the torque computed from the state.
 
 Their closed forms are the scalar functions of :mod:`samtb.model.motion`
 (:func:`~samtb.model.motion.spin_up_law`, :func:`~samtb.model.motion.constant_speed_law`,
@@ -26,7 +28,8 @@ so after editing those laws, touch this file (or clear ``__pycache__``) to recom
 ``pack(model, motion)`` gathers a model and a motion into a :class:`KernelArgs` record, the
 named fields the kernels read; the state layout is the one of :mod:`samtb.solve.integrate`
 (prescribed ``[q, q_dot]``, free ``[theta, q, theta_dot, q_dot]``; a damped model appends the
-dissipated energy, ``[..., D]``, :math:`\dot D = \eta\dot q^TK\dot q`).
+dissipated energy, ``[..., D]``, :math:`\dot D = \eta\dot q^TK\dot q`; a PID law appends the integral of
+its error last, ``[..., z]``, :math:`\dot z = \theta_{ref} - \theta`).
 """
 
 from __future__ import annotations
@@ -37,8 +40,8 @@ from typing import NamedTuple
 import numpy as np
 
 from samtb.model.equations import Model
-from samtb.model.motion import (ConstantSpeed, FreeHub, Slew, SpinUp, _Constant, _SinePulse, constant_speed_law,
-                                sine_pulse_law, slew_law, spin_up_law)
+from samtb.model.motion import (ConstantSpeed, FreeHub, PDHub, Slew, SpinUp, _Constant, _SinePulse, constant_speed_law,
+                                pd_law, sine_pulse_law, slew_law, spin_up_law)
 from samtb.model.shaping import MAX_IMPULSES
 
 try:  # numba is optional: without it samtb keeps its numpy/scipy path
@@ -63,7 +66,7 @@ KINEMATICS_CODES = {"exact": EXACT, "hybrid": HYBRID, "linear": LINEAR}
 
 # Codes of the hub laws the kernel evaluates. NO_LAW: a motion only Python evaluates (the scipy
 # engine); the record then serves :func:`outputs`, which takes the hub motion as samples.
-NO_LAW, SPIN_UP, CONSTANT_SPEED, CONSTANT_TORQUE, SINE_PULSE, SLEW = -1, 0, 1, 2, 3, 4
+NO_LAW, SPIN_UP, CONSTANT_SPEED, CONSTANT_TORQUE, SINE_PULSE, SLEW, PD = -1, 0, 1, 2, 3, 4, 5
 
 
 class HubLaw(NamedTuple):
@@ -76,6 +79,10 @@ class HubLaw(NamedTuple):
     :func:`~samtb.model.motion.slew_law` takes it: 1/2 for bang-bang); a shaped slew adds ``impulses``
     (the shaper's impulse count, 0 unshaped), ``amplitudes`` and ``shifts`` [s] (the shaper's impulses, padded
     with zeros to :data:`samtb.model.shaping.MAX_IMPULSES`: a fixed-size tuple keeps one numba type).
+    ``PD`` (:class:`~samtb.model.motion.PDHub`): the reference is ``ref_start`` [rad] + the slew by ``angle``
+    over ``slew_time`` (0: a step) with ``profile``, ``accel_fraction`` and the impulses (one unit impulse
+    unshaped); gains ``kp`` [N m/rad], ``kd`` [N m s/rad], ``ki`` [N m/(rad s)], ``torque_limit`` [N m] (inf:
+    none), ``strain_gain`` [-].
     """
 
     kind: int
@@ -91,6 +98,12 @@ class HubLaw(NamedTuple):
     impulses: int = 0
     amplitudes: tuple = (0.0,) * MAX_IMPULSES
     shifts: tuple = (0.0,) * MAX_IMPULSES
+    kp: float = 0.0                  # N m/rad
+    kd: float = 0.0                  # N m s/rad
+    ki: float = 0.0                  # N m/(rad s); != 0 appends the integral of the error to the state
+    torque_limit: float = math.inf   # N m
+    strain_gain: float = 0.0         # N m per N m of elastic root bending moment
+    ref_start: float = 0.0           # rad, where the PD reference starts
 
 
 class KernelArgs(NamedTuple):
@@ -120,6 +133,7 @@ class KernelArgs(NamedTuple):
     stiffness: np.ndarray
     rot_mass: np.ndarray
     rot_coupling: np.ndarray
+    root_moment_row: np.ndarray = np.zeros(0)   # (n,) EI(0) psi'(0) per q [N m]: the elastic root moment (PD law)
 
 
 class OutputArgs(NamedTuple):
@@ -142,7 +156,7 @@ def compiled_cache_present() -> bool:
 
 def supported(motion) -> bool:
     """Whether the compiled kernel knows this hub motion."""
-    if isinstance(motion, (SpinUp, ConstantSpeed, Slew)):
+    if isinstance(motion, (SpinUp, ConstantSpeed, Slew, PDHub)):
         return True
     if isinstance(motion, FreeHub):
         return isinstance(motion.torque, (_Constant, _SinePulse))
@@ -165,6 +179,14 @@ def hub_law(motion, *, strict: bool = True) -> HubLaw:
         return HubLaw(SLEW, angle=float(motion.angle), slew_time=float(motion.slew_time),
                       start_time=float(motion.start_time), profile=int(motion.code),
                       accel_fraction=float(motion.fraction), **shaping)
+    if isinstance(motion, PDHub):
+        amps, times = motion.impulses
+        pad = (0.0,) * (MAX_IMPULSES - len(amps))
+        return HubLaw(PD, angle=float(motion.target - motion.initial_angle), slew_time=float(motion.slew_time),
+                      profile=int(motion.code), accel_fraction=float(motion.fraction), impulses=len(amps),
+                      amplitudes=amps + pad, shifts=times + pad, kp=float(motion.kp), kd=float(motion.kd),
+                      ki=float(motion.ki), torque_limit=float(motion.torque_limit),
+                      strain_gain=float(motion.strain_gain), ref_start=float(motion.initial_angle))
     if isinstance(motion, FreeHub) and isinstance(motion.torque, _Constant):
         return HubLaw(CONSTANT_TORQUE, torque=float(motion.torque.value))
     if isinstance(motion, FreeHub) and isinstance(motion.torque, _SinePulse):
@@ -192,8 +214,14 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
         retardation_time=float(model.options.retardation_time), law=hub_law(motion, strict=strict),
         phi_alpha=c(model.phi_alpha), phi_epsilon=c(model.phi_epsilon), blocks=c(blocks), weights=c(weights),
         node_mass=c(model.node_mass), stiffness=c(model.stiffness), rot_mass=c(model.rot_mass),
-        rot_coupling=c(model.rot_coupling),
+        rot_coupling=c(model.rot_coupling), root_moment_row=c(root_moment_row(model)),
     )
+
+
+def root_moment_row(model: Model) -> np.ndarray:
+    """(n,) row r with the elastic root bending moment M_r = EI(0) psi'(0) = r @ q [N m] (as :func:`outputs`)."""
+    ei0 = float(model.beam.properties(np.zeros(1)).bending_stiffness[0])
+    return ei0 * np.asarray(model.psi_slope_root, float)
 
 
 def pack_outputs(model: Model) -> OutputArgs:
@@ -213,6 +241,7 @@ _spin_up = njit(cache=True)(spin_up_law)
 _constant_speed = njit(cache=True)(constant_speed_law)
 _sine_pulse = njit(cache=True)(sine_pulse_law)
 _slew = njit(cache=True)(slew_law)
+_pd_law = njit(cache=True)(pd_law)
 
 
 @njit(cache=True)
@@ -249,13 +278,42 @@ def _torque(law, t):
 
 
 @njit(cache=True)
+def _pd_reference(law, t):
+    """samtb.model.motion.pd_reference compiled: the same sum, in the same order (bit for bit)."""
+    if law.slew_time == 0.0:
+        return law.ref_start + law.angle, 0.0
+    th = thd = 0.0
+    for i in range(law.impulses):
+        x, xd, _ = _slew(law.angle, law.slew_time, law.shifts[i], law.profile, law.accel_fraction, t)
+        th += law.amplitudes[i] * x
+        thd += law.amplitudes[i] * xd
+    return law.ref_start + th, thd
+
+
+@njit(cache=True)
+def _pd_torque(args, t, y, q):
+    """Torque [N m] of the PD law at ``t`` for the free-hub state ``y`` (its flexible coordinates ``q``):
+    samtb.model.motion.PDHub.law compiled (the integral of the error is the last state when ki != 0)."""
+    law = args.law
+    n = args.n
+    ref, ref_dot = _pd_reference(law, t)
+    integral = y[y.size - 1] if law.ki != 0.0 else 0.0
+    moment = 0.0
+    for j in range(n):
+        moment += args.root_moment_row[j] * q[j]
+    return _pd_law(law.kp, law.kd, law.ki, law.torque_limit, law.strain_gain, ref - y[0], ref_dot - y[n + 1],
+                   integral, moment)
+
+
+@njit(cache=True)
 def hub_history(args, t):
     """The hub motion at the times ``t`` as :func:`outputs` takes it: (theta, theta_dot, theta_ddot) rows
     for a prescribed motion, one torque column for a free hub."""
     if args.free:
         drive = np.empty((t.size, 1))
         for i in range(t.size):
-            drive[i, 0] = _torque(args.law, t[i])
+            # a PD law's torque depends on the state: outputs() computes it there (0 here)
+            drive[i, 0] = 0.0 if args.law.kind == PD else _torque(args.law, t[i])
         return drive
     drive = np.empty((t.size, 3))
     for i in range(t.size):
@@ -469,7 +527,7 @@ def rhs(t, y, args):
     q = y[1 : n + 1].copy()
     thd = y[n + 1]
     qd = y[n + 2 : 2 * n + 2].copy()
-    tau = _torque(args.law, t)
+    tau = _pd_torque(args, t, y, q) if args.law.kind == PD else _torque(args.law, t)
     mass, h = mass_and_bias(args, q, qd, thd)
     b = -h
     b[0] += tau
@@ -479,6 +537,8 @@ def rhs(t, y, args):
     out[n + 1 : 2 * n + 2] = acc
     if damped:
         out[2 * n + 2] = _dissipation_rate(args, qd)
+    if args.law.kind == PD and args.law.ki != 0.0:
+        out[y.size - 1] = _pd_reference(args.law, t)[0] - y[0]   # z' = theta_ref - theta
     return out
 
 
@@ -529,7 +589,7 @@ def outputs(args, extra, t, states, drive):
             tau = 0.0
         else:
             th, q, thd, qd = y[0], y[1 : n + 1].copy(), y[n + 1], y[n + 2 : 2 * n + 2].copy()
-            tau = drive[i, 0]
+            tau = _pd_torque(args, t[i], y, q) if args.law.kind == PD else drive[i, 0]
             thdd = 0.0
         mass, h, x, yy, jx, jy, xd, yd, xc, yc, tip = _assemble(args, q, qd, thd)
         if not args.free:
