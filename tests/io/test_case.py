@@ -243,7 +243,7 @@ SCHEMAS = {
     "hub": [config.HubIn], "beam": [config.BeamIn],
     "material": [config.PhaseIn, config.HomogeneousIn, config.PowerLawIn, config.PolynomialIn],
     "model": [config.ModelIn],
-    "motion": [config.SpinUpIn, config.ConstantIn, config.SlewIn, config.TableIn, config.FreeIn],
+    "motion": [config.SpinUpIn, config.ConstantIn, config.SlewIn, config.TableIn, config.FreeIn, config.PDIn],
     "motion.torque": [config.PulseIn, config.TorqueTableIn],
     "simulation": [config.SimulationIn], "dimensionless": [config.DimensionlessIn],
     "vibration": [config.VibrationIn], "damping": [config.DampingIn],
