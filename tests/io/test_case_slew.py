@@ -43,7 +43,7 @@ def test_keys_and_defaults():
     ({"start_time": -1.0}, r"^motion.start_time = -1.0: must be >= 0"),
     ({"accel_fraction": 0.2}, r"^motion.accel_fraction = 0.2: applies only to profile = \"trapezoidal\""),
     ({"profile": "trapezoidal", "accel_fraction": 0.6}, r"^motion.accel_fraction = 0.6: must be <= 0.5$"),
-    ({"start": "rest"}, r"^motion.start = 'rest': unknown key"),
+    ({"start": "still"}, r"^motion.start = 'still': must be one of"),
 ])
 def test_bad_values_name_the_key(extra, message):
     with pytest.raises(CaseError, match=message) as info:

@@ -1,4 +1,4 @@
-"""[motion] start in case files (issue 10 part 7): accepted by every motion kind but the slew, recorded on the
+"""[motion] start in case files (issue 10 part 7): accepted by every motion kind, recorded on the
 Case, passed to the simulation; bad values are one-line errors naming motion.start."""
 
 import pytest
@@ -45,10 +45,11 @@ def test_bad_start_names_the_key(kind, value, reason):
     assert "\n" not in str(info.value)
 
 
-def test_slew_has_no_start():
-    assert not is_case_key("motion.start", {"slew"})
-    with pytest.raises(CaseError, match=r"^motion.start = 'steady': unknown key"):
-        case_from_dict(case({"kind": "slew", "angle": 1.0, "slew_time": 2.0, "start": "steady"}))
+def test_slew_and_pd_take_start_too():
+    """Every motion kind takes ``start`` (issue 10 part 7): a slew or a PD hub under gravity starts in its droop."""
+    for motion in ({"kind": "slew", "angle": 1.0, "slew_time": 2.0}, {"kind": "pd", "target": 1.0, "kp": 1.0}):
+        assert is_case_key("motion.start", {motion["kind"]})
+        assert case_from_dict(case(motion | {"start": "steady"})).start == "steady"
 
 
 @pytest.mark.parametrize("start,expected", [(None, "steady"), ("rest", "rest")])
