@@ -47,7 +47,7 @@ def test_bad_start_names_the_key(kind, value, reason):
 
 def test_slew_and_pd_take_start_too():
     """Every motion kind takes ``start`` (issue 10 part 7): a slew or a PD hub under gravity starts in its droop."""
-    for motion in ({"kind": "slew", "angle": 1.0, "slew_time": 2.0}, {"kind": "pd", "target": 1.0, "kp": 1.0}):
+    for motion in ({"kind": "slew", "angle": 1.0, "slew_time": 2.0}, {"kind": "pd", "target": 1.0, "kp": 1.0, "kd": 1.0}):
         assert is_case_key("motion.start", {motion["kind"]})
         assert case_from_dict(case(motion | {"start": "steady"})).start == "steady"
 
