@@ -56,12 +56,15 @@ def test_work_energy_balance_of_a_loaded_spin_up():
 def test_work_energy_balance_free_hub_scipy_engine():
     """Free hub (constant torque 5 N m, so its work is tau (theta - theta_0)) under a gravity that ramps up
     (a table: the work of dV/dt joins W), a follower tip force and a distributed force, numpy/scipy engine:
-    T + U + V - W - tau (theta - theta_0) constant to 1e-7 of max T (rtol 1e-9)."""
+    T + U + V + D - W - tau (theta - theta_0) constant to 1e-7 of max T (rtol 1e-9). Lightly damped
+    (eta = 2 ms): the kink of the gravity ramp rings the undamped axial modes, which at rtol 1e-9 took
+    ~330,000 steps per simulated second; damped, ~1,300 (and the dissipated energy joins the balance)."""
     loads = Loads(gravity=(3.0, -G), gravity_table=((0.0, 0.5), (0.2, 1.0)), tip_force=(5.0, -30.0),
                   tip_force_frame="follower", distributed_force=(1.0, 4.0))
-    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=3), loads=loads)
-    r = simulate_model(model, FreeHub.constant(5.0, initial_speed=0.5), 0.8, 0.01, tolerances=TIGHT, engine="scipy")
-    e = r.kinetic_energy + r.strain_energy + r.potential_energy - r.external_work - 5.0 * (r.theta - r.theta[0])
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=3, retardation_time=2e-3), loads=loads)
+    r = simulate_model(model, FreeHub.constant(5.0, initial_speed=0.5), 0.3, 0.01, tolerances=TIGHT, engine="scipy")
+    e = (r.kinetic_energy + r.strain_energy + r.potential_energy + r.dissipated_energy - r.external_work
+         - 5.0 * (r.theta - r.theta[0]))
     assert np.ptp(e) <= 1e-7 * r.kinetic_energy.max()
     assert np.max(np.abs(r.external_work)) > 1e-2 * r.kinetic_energy.max()
 
