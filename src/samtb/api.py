@@ -2,21 +2,60 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
+from samtb.analysis.convergence import ModeChoice, choose_modes, motion_time_scale, peak_speed
 from samtb.io.case import MISSING, Case, CaseError
 from samtb.solve.integrate import SimulationError, simulate_model
 from samtb.model.equations import Model, build_model
 from samtb.solve.results import SimulationResult
 
-__all__ = ["model_of", "simulate", "linearise"]
+__all__ = ["model_of", "simulate", "linearise", "case_modes", "CaseModes"]
 
 
 def model_of(case: Case) -> Model:
-    """The discretised model of ``case`` (its beam, hub and ``[model]`` options)."""
+    """The discretised model of ``case`` (its beam, hub and ``[model]`` options).
+
+    With ``[model] modes = "auto"`` the modes per field are chosen first (:func:`choose_case_modes`)."""
+    if case.auto_modes is not None:
+        return _build(case, case_modes(case).options)
+    return _build(case, case.options)
+
+
+def _build(case: Case, options) -> Model:
     if case.beam is None:
         raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
     if case.loads is not None:   # [loads]: gravity and external loads (docs/model.md §3.9)
-        return build_model(case.beam, case.hub, case.options, point_masses=case.point_masses, loads=case.loads)
-    return build_model(case.beam, case.hub, case.options, point_masses=case.point_masses)
+        return build_model(case.beam, case.hub, options, point_masses=case.point_masses, loads=case.loads)
+    return build_model(case.beam, case.hub, options, point_masses=case.point_masses)
+
+
+@dataclass(frozen=True)
+class CaseModes:
+    """The ``[model]`` options of a case with the modes chosen, and the :class:`ModeChoice` (None: an integer)."""
+
+    options: object
+    choice: ModeChoice | None
+
+
+def case_modes(case: Case) -> CaseModes:
+    """The modes of ``case``: its integer ``[model] modes``, or the automatic choice (docs/model.md §8.5).
+
+    The choice for a time simulation: eigen-analyses at the motion's largest hub speed, cutoff set by its
+    time scale (:func:`samtb.analysis.convergence.choose_modes`); a case without ``[motion]`` at rest with
+    the cutoff of its output step (or 1 s)."""
+    if case.auto_modes is None:
+        return CaseModes(case.options, None)
+    if case.beam is None:
+        raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
+    step = case.simulation.output_step if case.simulation is not None else 1.0
+    if case.motion is not None:
+        duration = case.simulation.duration if case.simulation is not None else 1.0
+        speed, tau = peak_speed(case.motion, duration), motion_time_scale(case.motion, step)
+    else:
+        speed, tau = 0.0, step
+    choice = choose_modes(lambda o: _build(case, o), case.options, speed, tau, case.auto_modes)
+    return CaseModes(replace(case.options, modes=choice.modes), choice)
 
 
 def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
@@ -29,7 +68,8 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
     non-finite raises :class:`SimulationError`, whose ``result`` is cut
     before the first non-finite output time.
     """
-    model = model_of(case)
+    chosen = case_modes(case)
+    model = _build(case, chosen.options)
     if case.motion is None:
         raise CaseError("motion", MISSING, "a simulation needs a [motion] table")
     if case.simulation is None:
@@ -38,7 +78,8 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
     kw = dict(tolerances=sim.tolerances, method=sim.method, engine=sim.engine, max_step=sim.max_step, progress=progress,
               start=case.start,
               metadata={"case": case.name, **(case.damping.metadata() if case.damping else {}),
-                        **(_shaper(case.motion).metadata() if _shaper(case.motion) else {})})
+                        **(_shaper(case.motion).metadata() if _shaper(case.motion) else {}),
+                        **(chosen.choice.metadata() if chosen.choice is not None else {})})
     kw.update(overrides)
     try:
         result = simulate_model(model, case.motion, sim.duration, sim.output_step, **kw)

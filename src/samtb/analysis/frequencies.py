@@ -284,6 +284,15 @@ class FrequencyTable:
     reference: str | None = None
     damping_ratios: np.ndarray | None = None
     natural_frequencies: np.ndarray | None = None
+    #: ``[model] modes = "auto"``: the :class:`samtb.analysis.convergence.ModeChoice` (None: integer modes)
+    modes_choice: object = None
+
+    @property
+    def comments(self) -> list[str]:
+        """CSV comment lines: the modes used and the estimated error with ``modes = "auto"``, else none."""
+        if self.modes_choice is None:
+            return []
+        return [f"{k} = {v}" for k, v in self.modes_choice.metadata().items()]
 
     @property
     def units(self) -> str:
@@ -336,6 +345,10 @@ def case_frequencies(case, *, model: str = "bending", count: int = 3, speeds: Se
         raise CaseError("reference", reference, f"must be one of {REFERENCES}")
     system = case_system(case, model)
     speeds = case_speeds(system, speeds)
+    choice = None
+    if getattr(case, "auto_modes", None) is not None:
+        system, choice = _auto_system(system, model, speeds * system.speed_scale, int(count), reference,
+                                      case.auto_modes)
     sets = frequencies_over_speeds(system, model, speeds * system.speed_scale, int(count), reference)
     freq = np.array([s.frequencies for s in sets]) * system.frequency_scale
     part = np.array([s.bending_participation for s in sets]) if model == "coupled" else None
@@ -345,4 +358,27 @@ def case_frequencies(case, *, model: str = "bending", count: int = 3, speeds: Se
     ratios = np.array([s.damping_ratios for s in sets]) if damped else None
     natural = np.array([s.natural_frequencies for s in sets]) * system.frequency_scale if damped else None
     return FrequencyTable(model, system.options.theory, speeds, freq, system.dimensionless, part,
-                          shape_grid(), shapes, size, reference if model == "coupled" else None, ratios, natural)
+                          shape_grid(), shapes, size, reference if model == "coupled" else None, ratios, natural,
+                          choice)
+
+
+def _auto_system(system: CaseSystem, model: str, hub_speeds, count: int, reference: str, request):
+    """``system`` with the modes per field that converge each of the ``count`` frequencies at each speed.
+
+    :func:`samtb.analysis.convergence.choose_modes_for_frequencies` on the analysed ``model``
+    (docs/model.md §8.5); returns (system, ModeChoice)."""
+    from samtb.analysis.convergence import choose_modes_for_frequencies
+
+    solvers = {}
+
+    def solve(modes, w):
+        if modes not in solvers:
+            solvers[modes] = mode_solver(replace(system, options=replace(system.options, modes=modes)), model,
+                                         reference)
+        sv = solvers[modes]
+        if count > sv.size:
+            return np.zeros(0)
+        return sv.solve(w, count)[0].frequencies
+
+    choice = choose_modes_for_frequencies(solve, hub_speeds, count, request)
+    return replace(system, options=replace(system.options, modes=choice.modes)), choice

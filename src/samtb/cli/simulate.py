@@ -59,6 +59,8 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
         _remove_older(own)
         fail(f"the simulation failed: {exc}", EXIT_FAILED)
     progress.close()
+    if "modes_choice" in result.metadata and not result.metadata["modes_reached"]:
+        click.echo(modes_warning(result.metadata), err=True)
     result.save(output)
     _remove_older([partial], "the partial result of an earlier failed run")
     if not no_plot:
@@ -66,8 +68,10 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
     if not quiet:
         i = int(abs(result.v_tip).argmax())
         s = result.stats
-        o = case.options
+        o = result.model.options     # with modes = "auto" the chosen modes
         click.echo(f"case            {case.name}  ({o.theory}, {o.modes} modes/field, {o.basis} basis)")
+        if "modes_choice" in result.metadata:
+            click.echo(f"modes           {modes_summary(result.metadata)}")
         if case.beam.tabulated:
             click.echo(f"properties      {tabulated_summary(case)}")
         if case.damping is not None:
@@ -92,6 +96,18 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
         if residual is not None:
             click.echo(residual)
         click.echo(f"wrote           {output}" + ("" if no_plot else f", {plot_path}"))
+
+
+def modes_summary(meta) -> str:
+    """One line on the automatic choice of modes (result metadata ``modes_*``; docs/model.md §8.5)."""
+    return (f"auto: {meta['modes']} per field, estimated discretisation error {meta['modes_estimated_error']:.2g} "
+            f"(accuracy {meta['modes_accuracy']:.2g}" + ("" if meta["modes_reached"] else ", NOT reached") + ")")
+
+
+def modes_warning(meta) -> str:
+    """The one-line warning when ``[model] accuracy`` was not reached within ``max_modes``."""
+    return (f"samtb: warning: [model] accuracy = {meta['modes_accuracy']:.3g} not reached within max_modes = "
+            f"{meta['modes']} (estimated discretisation error {meta['modes_estimated_error']:.3g})")
 
 
 def start_summary(case, result) -> str:

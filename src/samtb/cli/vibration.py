@@ -124,11 +124,15 @@ def register(main: click.Group) -> None:
         with flag_names({"count": count_flag, "speeds": "--speeds", "model": "--model", "reference": "--about"}):
             table = case_frequencies(case, model=model, count=count, speeds=parse_speeds(speeds),
                                      reference=reference)
-        write_csv(output, table.columns, table.rows())
+        write_csv(output, table.columns, table.rows(), comments=table.comments)
+        if table.modes_choice is not None and not table.modes_choice.reached:
+            click.echo(table.modes_choice.warning(), err=True)
         if not quiet:
             unit = "" if table.dimensionless else " [rad/s]"
             click.echo(f"case   {case.name}  ({model}, {table.theory}, basis size {table.basis_size}"
                        + (f", about the {reference} state" if model == "coupled" else "") + ")")
+            if table.modes_choice is not None:
+                click.echo(f"modes  {table.modes_choice.describe()}")
             click.echo(("lambda" if table.dimensionless else "Omega [rad/s]").ljust(14)
                        + "".join(f"mode {k + 1}{unit}".rjust(18) for k in range(table.count)))
             for s, f in zip(table.speeds, table.frequencies):

@@ -18,7 +18,8 @@ Schema (SI units; see README and ``examples/``)::
                  | kind = "power-law", index, root = {...}, tip = {...}
                  | kind = "polynomial", density, youngs_modulus, density_coefficients,
                    modulus_coefficients, poisson_ratio
-    [model]      theory, modes, basis, rotary_inertia, elements, points, root_grading
+    [model]      theory, modes (an integer | "auto"), accuracy, max_modes (with "auto"), basis,
+                 rotary_inertia, elements, points, root_grading
     [motion]     start = "steady" | "rest" (every kind but slew),
                  kind = "spin-up" (omega, ramp_time) | "constant" (omega)
                  | "slew" (angle, slew_time, start_time, profile, accel_fraction)
@@ -51,6 +52,7 @@ from samtb.model.beam import Beam, Hub
 from samtb.model.materials import Homogeneous, Polynomial, PowerLaw
 from samtb.model.bases import BASES
 from samtb.model.equations import THEORIES, ModelOptions
+from samtb.analysis.convergence import DEFAULT_ACCURACY, DEFAULT_MAX_MODES, AutoModes
 from samtb.model.shaping import SHAPERS, shaper
 from samtb.model.motion import SLEW_PROFILES, ConstantSpeed, FreeHub, PDHub, Slew, SpinUp, TabulatedMotion
 from samtb.solve.integrate import ENGINES, STARTS, Tolerances
@@ -122,9 +124,19 @@ class PolynomialIn(_Strict):
     poisson_ratio: Annotated[float, Field(gt=-1.0, lt=0.5)] = 0.3
 
 
+#: ``[model] modes`` when the case gives none: an integer (today's 5) or "auto" (docs/model.md §8.5).
+#: Flipping the default to the automatic choice is this one line: ``MODES_DEFAULT = "auto"``.
+MODES_DEFAULT = 5
+#: the modes per field a case with ``modes = "auto"`` carries in ``Case.options`` until the choice is
+#: made (its damping ratio and shaper frequency, found at load time, use it)
+AUTO_PLACEHOLDER_MODES = 5
+
+
 class ModelIn(_Strict):
     theory: Literal[THEORIES] = "timoshenko"
-    modes: Annotated[int, Field(ge=1, le=40)] = 5
+    modes: Union[Annotated[int, Field(ge=1, le=40)], Literal["auto"]] = MODES_DEFAULT
+    accuracy: Annotated[float, Field(gt=0, lt=1)] = DEFAULT_ACCURACY
+    max_modes: Annotated[int, Field(ge=4, le=40)] = DEFAULT_MAX_MODES
     basis: Literal[BASES] = "default"
     rotary_inertia: bool = False
     elements: Annotated[int, Field(ge=1, le=64)] = 4
@@ -347,6 +359,8 @@ class Case:
     start: str | None = None
     point_masses: tuple = ()        # PointMass, from the [[point_mass]] tables
     loads: Loads | None = None       # [loads] (docs/model.md §3.9); None: no table
+    #: ``[model] modes = "auto"`` (accuracy, max_modes; docs/model.md §8.5), None for an integer ``modes``
+    auto_modes: AutoModes | None = None
 
 
 def _fmt_loc(prefix: str, loc) -> str:
@@ -495,11 +509,13 @@ def _tabulated_beam(beam_in: BeamIn, data: dict, base_dir) -> Beam:
     return Beam(section.length, section)
 
 
-def _tabulated_options(model_in: "ModelIn", options: ModelOptions, beam: Beam) -> ModelOptions:
-    """The [model] defaults a table changes: Euler–Bernoulli without shear_stiffness, more modes."""
+def _tabulated_options(model_in: "ModelIn", options: ModelOptions, beam: Beam, keep_modes: bool = False) -> ModelOptions:
+    """The [model] defaults a table changes: Euler–Bernoulli without shear_stiffness, more modes.
+
+    ``keep_modes``: leave ``modes`` alone (``modes = "auto"`` chooses them later)."""
     given = model_in.model_fields_set
     section = beam.section
-    if "modes" not in given:
+    if "modes" not in given and not keep_modes:
         options = replace(options, modes=TABULATED_DEFAULT_MODES)
     if section.shear_stiffness is None:
         if "theory" not in given:
@@ -525,9 +541,11 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
             raise CaseError(key, data[key], f"unknown table (expected one of {_TABLES})")
     hub_in = _parse(HubIn, data.get("hub", {}), "hub")
     hub = Hub(hub_in.radius, hub_in.moment_of_inertia)
+    _check_modes(data.get("model", {}))
     model_in = _parse(ModelIn, data.get("model", {}), "model")
+    auto_modes = _auto_modes(model_in, data.get("model", {}))
     options = ModelOptions(
-        theory=model_in.theory, modes=model_in.modes, basis=model_in.basis,
+        theory=model_in.theory, modes=AUTO_PLACEHOLDER_MODES if auto_modes else model_in.modes, basis=model_in.basis,
         rotary_inertia=model_in.rotary_inertia, elements=model_in.elements,
         points=model_in.points, root_grading=model_in.root_grading,
     )
@@ -538,7 +556,8 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         beam_in = _parse(BeamIn, data.get("beam", {}), "beam")
         if beam_in.properties is not None:
             beam = _tabulated_beam(beam_in, data, base_dir)
-            options = _tabulated_options(model_in, options, beam)
+            options = _tabulated_options(model_in, options, beam) if auto_modes is None else \
+                _tabulated_options(model_in, options, beam, keep_modes=True)
         else:
             for key in ("length", "area", "second_moment"):
                 if getattr(beam_in, key) is None:
@@ -577,7 +596,33 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
     loads = _loads(_parse(LoadsIn, data["loads"], "loads"), beam, base_dir) if "loads" in data else None
     return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
                 dimensionless=dimensionless, vibration=vibration, data=data, damping=damping, start=start,
-                point_masses=point_masses, loads=loads)
+                point_masses=point_masses, loads=loads, auto_modes=auto_modes)
+
+
+def _check_modes(table) -> None:
+    """``model.modes``: an integer or "auto", one message (pydantic would report each member of the union)."""
+    if not isinstance(table, dict) or "modes" not in table:
+        return
+    m = table["modes"]
+    if m == "auto":
+        return
+    if isinstance(m, int) and not isinstance(m, bool):
+        if m < 1:
+            raise CaseError("model.modes", m, "must be >= 1")
+        if m > 40:
+            raise CaseError("model.modes", m, "must be <= 40")
+        return
+    raise CaseError("model.modes", m, 'must be an integer 1..40 or "auto"')
+
+
+def _auto_modes(model_in: "ModelIn", table) -> AutoModes | None:
+    """The ``modes = "auto"`` request, or None; ``accuracy``/``max_modes`` only with it (they would be ignored)."""
+    if model_in.modes == "auto":
+        return AutoModes(float(model_in.accuracy), int(model_in.max_modes))
+    for key in ("accuracy", "max_modes"):
+        if isinstance(table, dict) and key in table:
+            raise CaseError(f"model.{key}", table[key], 'only applies with model.modes = "auto"')
+    return None
 
 
 def _loads(d: LoadsIn, beam, base_dir) -> Loads:

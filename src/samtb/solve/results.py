@@ -189,7 +189,11 @@ class SimulationResult:
     def to_csv(self, path) -> Path:
         """Write the scalar histories as CSV (header = :attr:`export_columns`), atomically."""
         names = self.export_columns
-        return write_csv(path, names, np.column_stack([np.asarray(getattr(self, c)) for c in names]))
+        # modes = "auto" (docs/model.md §8.5): the modes used and the estimated error as '# key = value' lines
+        comments = [f"{k} = {v}" for k, v in self.metadata.items() if k.startswith("modes")] \
+            if "modes_choice" in self.metadata else []
+        return write_csv(path, names, np.column_stack([np.asarray(getattr(self, c)) for c in names]),
+                         comments=comments)
 
     def to_netcdf(self, path) -> Path:
         """Write :meth:`to_dataset` with the deformed axis shapes (``shapes=True``), atomically."""

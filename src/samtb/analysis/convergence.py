@@ -1,0 +1,218 @@
+r"""``[model] modes = "auto"``: the number of assumed modes per field chosen for a stated accuracy.
+
+The choice (docs/model.md §8.5) is made from cheap eigen-analyses, never from trial time runs:
+at a speed :math:`\Omega` the coupled model (:func:`samtb.analysis.coupled.linearise` about the
+steady state, with the case's point masses, hinge, loads and tables, through ``build``) is solved
+for the sizes :data:`LADDER` (up to ``max_modes``). The *response-carrying* modes are
+
+* every coupled mode whose frequency lies below the cutoff :math:`\omega_c = 10\cdot 2\pi/\tau`,
+  :math:`\tau` the motion's time scale (:func:`motion_time_scale`): a smooth input of duration
+  :math:`\tau` has negligible spectral content above ten times its fundamental, so the modes
+  above it respond quasi-statically and only their static share matters, which the modes below
+  and the axial mode carry; at least the lowest mode is always kept;
+* plus the first axial (stretch-dominated) mode, which carries the centrifugal stretch.
+
+The size :math:`N_i` is chosen when the largest relative change of those frequencies to the next
+size :math:`N_{i+1}`, :math:`e_i = \max_k |\omega_k(N_{i+1}) - \omega_k(N_i)|/\omega_k(N_{i+1})`,
+is below ``accuracy``. :math:`e_i` is the estimated discretisation error of the chosen size: with
+the spectral convergence of the default basis :math:`\omega(N_{i+1})` is far closer to the limit
+than :math:`\omega(N_i)`, so :math:`e_i` estimates the error of :math:`N_i` itself (not of the
+coarser size, as the change from the previous size would). When no size reaches ``accuracy``
+the largest, ``max_modes``, is used and :attr:`ModeChoice.reached` is false.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["LADDER", "DEFAULT_ACCURACY", "DEFAULT_MAX_MODES", "AutoModes", "ModeChoice", "motion_time_scale",
+           "cutoff_frequency", "choose_modes", "choose_modes_for_frequencies"]
+
+#: the sizes (modes per field) tried, smallest first; ``max_modes`` truncates (and ends) the ladder
+LADDER = (4, 6, 8, 10, 12, 16, 20, 24, 28, 32, 40)
+#: relative accuracy of the response-carrying frequencies (docs/case-files.md [model] accuracy)
+DEFAULT_ACCURACY = 1e-4
+#: the largest size tried (docs/case-files.md [model] max_modes)
+DEFAULT_MAX_MODES = 24
+#: the cutoff is CUTOFF_FACTOR times the fundamental 2 pi / tau of the motion
+CUTOFF_FACTOR = 10.0
+#: a mode is axial when more than this share of its kinetic energy is axial translation
+AXIAL_SHARE = 0.5
+
+
+@dataclass(frozen=True)
+class AutoModes:
+    """A request for ``[model] modes = "auto"``: relative ``accuracy`` in (0, 1), at most ``max_modes`` per field."""
+
+    accuracy: float = DEFAULT_ACCURACY
+    max_modes: int = DEFAULT_MAX_MODES
+
+
+@dataclass(frozen=True)
+class ModeChoice:
+    """The outcome of the choice: ``modes`` per field, the ``estimated_error`` (relative) of that size.
+
+    ``reached``: whether ``estimated_error <= accuracy``; ``speed`` [rad/s] and ``cutoff`` [rad/s] the
+    speed and frequency cutoff of the eigen-analyses (cutoff ``inf`` for a frequency analysis);
+    ``tracked`` the number of frequencies compared; ``history`` (size, change to the next size) pairs;
+    ``wall_time`` [s] of the eigen-analyses.
+    """
+
+    modes: int
+    estimated_error: float
+    accuracy: float
+    reached: bool
+    speed: float
+    cutoff: float
+    tracked: int
+    history: tuple
+    wall_time: float
+
+    def metadata(self) -> dict:
+        """Result metadata (CSV comments, NetCDF attributes)."""
+        return {"modes_choice": "auto", "modes": self.modes, "modes_accuracy": self.accuracy,
+                "modes_estimated_error": self.estimated_error, "modes_reached": int(self.reached)}
+
+    def describe(self) -> str:
+        state = "" if self.reached else f" (NOT reached within max_modes = {self.history[-1][0]})"
+        return (f"auto: {self.modes} modes/field, estimated discretisation error {self.estimated_error:.2g} "
+                f"(accuracy {self.accuracy:.2g}){state}")
+
+    def warning(self) -> str | None:
+        """The one-line warning when the accuracy was not reached, else None."""
+        if self.reached:
+            return None
+        return (f"samtb: warning: [model] accuracy = {self.accuracy:.3g} not reached within max_modes = "
+                f"{self.modes}: estimated discretisation error {self.estimated_error:.3g}")
+
+
+def motion_time_scale(motion, output_step: float) -> float:
+    """The time scale tau [s] of a motion: its ramp, slew or pulse time, else ``output_step``.
+
+    Spin-up: ``ramp_time``; slew (and a pd hub with a reference slew): ``slew_time``; a free hub with a
+    torque pulse: the pulse duration; otherwise (constant speed, tables, a bare pd law) the output step,
+    the finest time scale the result resolves.
+    """
+    for name in ("ramp_time", "slew_time", "duration"):
+        value = getattr(motion, name, None)
+        if isinstance(value, (int, float)) and value > 0 and math.isfinite(value):
+            return float(value)
+    torque = getattr(motion, "torque", None)
+    value = getattr(torque, "duration", None)
+    if isinstance(value, (int, float)) and value > 0:
+        return float(value)
+    return float(output_step)
+
+
+def cutoff_frequency(tau: float) -> float:
+    """:math:`\\omega_c = 10\\cdot 2\\pi/\\tau` [rad/s]."""
+    return CUTOFF_FACTOR * 2.0 * math.pi / float(tau)
+
+
+def _ladder(max_modes: int) -> list[int]:
+    sizes = [n for n in LADDER if n < max_modes]
+    return sizes + [int(max_modes)]
+
+
+def _coupled(build: Callable, options, modes: int, speed: float):
+    from samtb.analysis.coupled import coupled_modes, linearise
+
+    return coupled_modes(linearise(build(replace(options, modes=modes)), speed))
+
+
+def _tracked(s, cutoff: float) -> np.ndarray:
+    """Indices of the response-carrying modes of ``s`` (:class:`CoupledModes`): below ``cutoff`` + first axial."""
+    f = s.frequencies
+    idx = set(np.flatnonzero((f < cutoff) & (f > 0)).tolist()) or {int(np.argmax(f > 0))}
+    axial = np.flatnonzero(s.axial_participation > AXIAL_SHARE)
+    if axial.size:
+        idx.add(int(axial[0]))
+    return np.array(sorted(idx))
+
+
+def _change(fine: np.ndarray, coarse: np.ndarray) -> float:
+    """max relative change, inf when the coarse set lacks frequencies."""
+    if coarse.size < fine.size:
+        return math.inf
+    return float(np.max(np.abs(coarse[:fine.size] - fine) / np.abs(fine)))
+
+
+def choose_modes(build: Callable, options, speed: float, tau: float, request: AutoModes) -> ModeChoice:
+    """Choose the modes per field for a time simulation (module docstring; docs/model.md §8.5).
+
+    ``build(options)`` returns the case's :class:`~samtb.model.equations.Model` for ``options`` (only
+    ``modes`` changes); ``speed`` [rad/s] the largest hub speed of the motion; ``tau`` [s] its time scale.
+    The tracked set is taken at the finer size of each pair (a coarse basis may lack a mode).
+    """
+    start = time.perf_counter()
+    cutoff = cutoff_frequency(tau)
+    sizes = _ladder(request.max_modes)
+    prev = _coupled(build, options, sizes[0], speed)
+    history, tracked = [], 1
+    for n_coarse, n_fine in zip(sizes, sizes[1:]):
+        fine = _coupled(build, options, n_fine, speed)
+        idx = _tracked(fine, cutoff)
+        tracked = idx.size
+        # the coarse set: the same modes by rank in the coarse basis (ranks agree below the cutoff and for
+        # the first axial mode while the basis resolves them; otherwise the change is large and refines)
+        ic = _tracked(prev, cutoff)
+        coarse = prev.frequencies[ic] if ic.size == idx.size else np.full(idx.size, np.inf)
+        err = _change(fine.frequencies[idx], coarse)
+        history.append((n_coarse, err))
+        if err <= request.accuracy:
+            return ModeChoice(n_coarse, err, request.accuracy, True, float(speed), cutoff, tracked,
+                              tuple(history), time.perf_counter() - start)
+        prev = fine
+    last = history[-1][1] if history else math.inf
+    history.append((sizes[-1], last))
+    return ModeChoice(sizes[-1], last, request.accuracy, False, float(speed), cutoff, tracked, tuple(history),
+                      time.perf_counter() - start)
+
+
+def choose_modes_for_frequencies(solve: Callable, speeds, count: int, request: AutoModes,
+                                 smallest: int = 1) -> ModeChoice:
+    """Choose the modes per field so that each of the lowest ``count`` frequencies at each speed converges.
+
+    ``solve(modes, speed)`` returns the frequencies (ascending) of the analysed model with ``modes`` per
+    field at ``speed``; the size chosen is the smallest on the ladder whose change to the next is below
+    ``accuracy`` for every reported frequency at every speed (one basis for the whole table).
+    ``smallest``: the least admissible size (a basis must hold ``count`` modes).
+    """
+    start = time.perf_counter()
+    speeds = [float(w) for w in np.atleast_1d(speeds)]
+    sizes = [n for n in _ladder(request.max_modes) if n >= smallest] or [int(request.max_modes)]
+    prev = [np.asarray(solve(sizes[0], w), float) for w in speeds]
+    history = []
+    for n_coarse, n_fine in zip(sizes, sizes[1:]):
+        fine = [np.asarray(solve(n_fine, w), float) for w in speeds]
+        err = max(_change(f[:count], p[:count]) if p.size >= count else math.inf for f, p in zip(fine, prev))
+        history.append((n_coarse, err))
+        if err <= request.accuracy:
+            return ModeChoice(n_coarse, err, request.accuracy, True, max(speeds), math.inf, count,
+                              tuple(history), time.perf_counter() - start)
+        prev = fine
+    last = history[-1][1] if history else math.inf
+    history.append((sizes[-1], last))
+    return ModeChoice(sizes[-1], last, request.accuracy, False, max(speeds), math.inf, count, tuple(history),
+                      time.perf_counter() - start)
+
+
+def peak_speed(motion, duration: float) -> float:
+    """The largest |hub speed| [rad/s] of a motion over [0, duration].
+
+    A prescribed motion (``motion(t)`` gives angle, speed, acceleration) is sampled on 4001 points of
+    [0, duration]; a free or pd hub (its speed is an outcome) gives its ``initial_speed`` (a pd hub also
+    its reference's peak speed).
+    """
+    t = np.linspace(0.0, float(duration), 4001)
+    if hasattr(motion, "reference"):          # pd hub: the reference it follows
+        speeds = [abs(float(motion.reference(x)[1])) for x in t]
+        return max(max(speeds), abs(float(getattr(motion, "initial_speed", 0.0))))
+    if hasattr(motion, "initial_speed"):      # a free hub
+        return abs(float(motion.initial_speed))
+    return max(abs(float(motion(x)[1])) for x in t)
