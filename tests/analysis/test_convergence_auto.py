@@ -134,3 +134,35 @@ def test_max_modes_not_reached_is_reported():
     assert not c.reached and c.modes == 8 and c.estimated_error > 1e-9
     w = c.warning()
     assert "\n" not in w and "max_modes = 8" in w
+
+
+#: The Kane spin-up at omega0 = 50 rad/s with 24 modes per field (the converged refinement: ``samtb simulate``
+#: of examples/kane.toml with omega = 50, modes = 24, 30 s, measured 2026-12-16; the issue's converged FE
+#: result agrees with 20 modes to 3e-4): the peak |v_tip| [m] (at t = 3.86 s, still at low speed: 5 modes
+#: already give it within 1e-5), the peak |v_tip| of the vibration after the ramp, 15 s < t <= 20 s (at
+#: t = 16.51 s; 5 modes: 0.03987, 9 % off — the issue's 7.8 % is the history error of 5 modes, max
+#: |v_5 - v_24| / peak), and v_tip at t = 20 s. 16 modes: 2.559185593, 0.04381541535, 0.00787585.
+KANE50_PEAK_24 = 2.559185518
+KANE50_LATE_PEAK_24 = 0.04381537046
+KANE50_V20_24 = 0.00788524
+
+
+@pytest.mark.slow
+def test_kane50_auto_within_1e3_of_24_modes():
+    """Kane spin-up at omega0 = 50 rad/s with modes = "auto": peaks within 1e-3 of the 24-mode run.
+
+    Run to 20 s (the speed is 50 rad/s from 15 s on, so the choice is that of the 30 s case); the history up
+    to then does not depend on the duration beyond the integrator's tolerance (rtol 1e-6). Checked: the
+    peak (1e-3 relative), the peak of the vibration after the ramp (1e-3 relative: 5 modes are 9 % off) and
+    v_tip at 20 s (1e-3 of the peak)."""
+    data = kane(50.0, modes="auto")
+    data["simulation"]["duration"] = 20.0
+    case = case_from_dict(data)
+    result = api.simulate(case)
+    meta = result.metadata
+    assert meta["modes_choice"] == "auto" and meta["modes"] == result.model.options.modes == 16, meta
+    v = np.asarray(result.v_tip)
+    late = np.asarray(result.t) > 15.0
+    assert abs(np.abs(v).max() - KANE50_PEAK_24) <= 1e-3 * KANE50_PEAK_24
+    assert abs(np.abs(v[late]).max() - KANE50_LATE_PEAK_24) <= 1e-3 * KANE50_LATE_PEAK_24
+    assert abs(v[-1] - KANE50_V20_24) <= 1e-3 * KANE50_PEAK_24
