@@ -90,7 +90,7 @@ and :math:`u_\mathrm{tip} = x - r_0 - l`, :math:`v_\mathrm{tip} = y`
 (docs/model.md §1; v > 0 in the direction of rotation). Histories are recorded at
 every step and interpolated onto the output times by a cubic spline.
 
-Exudyn is an optional dependency (``pip install samtb[crosscheck]``); it is
+Exudyn is an optional dependency (``pip install ".[crosscheck]"``); it is
 imported only when a history is computed.
 """
 
@@ -118,7 +118,8 @@ SPECTRAL_RADIUS = 0.9
 #: Newton increment tolerance (residualMode = 1): metres / radians.
 NEWTON_TOLERANCE = 1e-10
 #: Message used when Exudyn is not installed.
-EXUDYN_MISSING = "the Exudyn cross-check needs the exudyn package: pip install samtb[crosscheck]"
+EXUDYN_MISSING = ('the Exudyn cross-check needs the exudyn package: pip install ".[crosscheck]" in a clone of samtb '
+                  "(as README spells it), or pip install samtb[crosscheck] from a package index")
 
 
 def exudyn_available() -> bool:

@@ -322,6 +322,22 @@ class FrequencyTable:
                 yield row
 
 
+def _check_modes(sets: list[ModeSet], freq: np.ndarray, speeds: np.ndarray) -> None:
+    """Refuse what is not a frequency: an overflow (inf/nan) or a real, growing eigenvalue (|Im| = 0, Re > 0).
+
+    The coupled model about a steady state that has lost stability (the Kane beam above ~7 rad/s
+    linear, or any beam spun far beyond its range) has a divergent pair: reporting its ``|Im| = 0``
+    as a zero frequency would be a silently meaningless number.
+    """
+    for speed, modes, row in zip(speeds, sets, freq):
+        if not (np.all(np.isfinite(row)) and np.all(np.isfinite(modes.shapes))):
+            raise CaseError("speeds", float(speed), "the frequencies overflow (not finite) at this speed: "
+                                                    "the case's numbers are too large for the analysis")
+        if modes.real_parts is not None and np.any((modes.frequencies == 0) & (modes.real_parts > 0)):
+            raise CaseError("speeds", float(speed), "the steady state has lost stability at this speed (a real, "
+                                                    "growing eigenvalue): no vibration frequency")
+
+
 def case_frequencies(case, *, model: str = "bending", count: int = 3, speeds: Sequence[float] | None = None,
                      reference: str = "steady") -> FrequencyTable:
     """The lowest ``count`` natural frequencies of ``case`` at ``speeds`` (default: the case's speeds).
@@ -336,8 +352,10 @@ def case_frequencies(case, *, model: str = "bending", count: int = 3, speeds: Se
         raise CaseError("reference", reference, f"must be one of {REFERENCES}")
     system = case_system(case, model)
     speeds = case_speeds(system, speeds)
-    sets = frequencies_over_speeds(system, model, speeds * system.speed_scale, int(count), reference)
-    freq = np.array([s.frequencies for s in sets]) * system.frequency_scale
+    with np.errstate(all="ignore"):
+        sets = frequencies_over_speeds(system, model, speeds * system.speed_scale, int(count), reference)
+        freq = np.array([s.frequencies for s in sets]) * system.frequency_scale
+    _check_modes(sets, freq, speeds)
     part = np.array([s.bending_participation for s in sets]) if model == "coupled" else None
     shapes = np.array([s.shapes for s in sets])
     size = sets[0].vectors.shape[0]

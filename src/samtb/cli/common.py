@@ -22,7 +22,10 @@ EXIT_FAILED = 3
 
 
 def fail(message: str, code: int = EXIT_INPUT):
-    click.echo(f"samtb: error: {message}", err=True)
+    """Print ``samtb: error: MESSAGE`` as one line (control characters escaped) and exit with ``code``."""
+    from samtb.common.errors import printable
+
+    click.echo(f"samtb: error: {printable(message)}", err=True)
     sys.exit(code)
 
 
@@ -54,6 +57,10 @@ def guarded(func):
             fail(f"{where}{exc.strerror or exc}")
         except KeyboardInterrupt:
             fail("interrupted", 130)
+        except RecursionError:   # a structure nested deeper than any reader expects
+            fail("the input is nested too deeply")
+        except MemoryError:
+            fail("out of memory (an output grid or a study too large for this machine?)")
 
     return wrapper
 

@@ -57,7 +57,11 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
         # the input was validated: a ValueError now (a singular matrix, an overflow) is a numerical failure
         progress.close()
         _remove_older(own)
-        fail(f"the simulation failed: {exc}", EXIT_FAILED)
+        reason = str(exc)
+        if "infs or nans" in reason.lower():   # scipy's words for an overflow met in the model's matrices
+            reason = ("the model's matrices overflow (infinite or NaN numbers) before the first step: "
+                      "a magnitude of the case (beam.length, material, hub) is too large")
+        fail(f"the simulation failed: {reason}", EXIT_FAILED)
     progress.close()
     result.save(output)
     _remove_older([partial], "the partial result of an earlier failed run")

@@ -9,7 +9,39 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["CaseError", "MISSING", "SimulationError"]
+__all__ = ["CaseError", "MISSING", "SimulationError", "excerpt", "printable"]
+
+#: At most this many characters of a value (or key) are echoed in an error message: a table pasted
+#: whole could print secrets of an unrelated TOML file, or run over many screens.
+EXCERPT = 80
+
+
+def printable(text: str) -> str:
+    """``text`` with its control characters escaped (``\\n``, ``\\x1b``): one line, no terminal codes.
+
+    A key such as ``"a\\nsamtb: error: ..."`` would otherwise forge a second error line, and an ANSI
+    escape sequence in a key would reach the terminal.
+    """
+    return "".join(c if c.isprintable() else (repr(c)[1:-1] if c != "'" else c) for c in str(text))
+
+
+def excerpt(value: Any, limit: int = EXCERPT) -> str:
+    """The ``repr`` of ``value``, control characters escaped, cut to ``limit`` characters (``...`` marks the cut).
+
+    A value nested too deeply to ``repr`` (a 2000-level table) is shown by ``reprlib``'s bounded repr.
+    """
+    try:
+        text = value if isinstance(value, _Raw) else repr(value)
+    except RecursionError:
+        import reprlib
+
+        text = reprlib.repr(value)
+    text = printable(text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class _Raw(str):
+    """A text echoed as it is (already formatted), but still escaped and cut."""
 
 
 class _Missing:
@@ -30,7 +62,8 @@ class CaseError(ValueError):
 
     def __init__(self, key: str, value: Any, reason: str):
         self.key, self.value, self.reason = key, value, reason
-        super().__init__(f"{key} = {value!r}: {reason}" if key else reason)
+        shown = f"{excerpt(_Raw(key)) if len(str(key)) > EXCERPT else printable(key)} = {excerpt(value)}: "
+        super().__init__((shown if key else "") + printable(reason))
 
 
 class SimulationError(RuntimeError):

@@ -60,7 +60,11 @@ def load_history(path) -> BeamHistory:
     try:
         ds = xr.open_dataset(path)
     except (OSError, ValueError) as exc:
-        raise ValueError(f"{path}: not a readable NetCDF file ({exc})") from None
+        if Path(path).suffix.lower() == ".csv":
+            raise ValueError(f"{path}: a CSV holds no mode shapes: animate the NetCDF of "
+                             "samtb simulate CASE -o OUT.nc") from None
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"{path}: not a readable NetCDF file ({first[:120]})") from None
     with ds:
         missing = [v for v in ("theta", "shape_x", "shape_y") if v not in ds]
         if missing or "s" not in ds.coords:

@@ -37,11 +37,13 @@ Schema (SI units; see README and ``examples/``)::
 from __future__ import annotations
 
 import math
+import stat
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from samtb.common.errors import MISSING, CaseError
@@ -394,7 +396,7 @@ def _dispatch(table: dict, options: dict, prefix: str, default: str | None):
     if not isinstance(table, dict):
         raise CaseError(prefix, table, "must be a table")
     kind = table.get("kind", default)
-    if kind not in options:
+    if not isinstance(kind, str) or kind not in options:   # a list or table is unhashable: no TypeError
         raise CaseError(f"{prefix}.kind", table.get("kind", _MISSING), f"must be one of {tuple(options)}")
     data = dict(table)
     if kind == "homogeneous":
@@ -522,6 +524,9 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         raise CaseError("", data, "a case must be a table of tables")
     for key in data:
         if key not in _TABLES:
+            if key in ("base", "axes", "sweep") and not any(k in data for k in _TABLES):
+                raise CaseError("", None, "this is a study file: use samtb sweep (a case file has the tables "
+                                          "[hub], [beam], [material], ...)")
             raise CaseError(key, data[key], f"unknown table (expected one of {_TABLES})")
     hub_in = _parse(HubIn, data.get("hub", {}), "hub")
     hub = Hub(hub_in.radius, hub_in.moment_of_inertia)
@@ -568,16 +573,78 @@ def case_from_dict(data: dict, name: str = "case", base_dir=None) -> Case:
         start = _motion_start(data["motion"])
         if isinstance(motion, (Slew, PDHub)) and data["motion"].get("shaper") is not None:
             motion = _shaped(motion, data["motion"], beam, hub, options, point_masses)
+    if isinstance(motion, (SpinUp, ConstantSpeed)) and beam is not None and not beam.tabulated:
+        _check_speed(motion.omega, beam, hub)
     if "simulation" in data:
         s = _parse(SimulationIn, data["simulation"], "simulation")
         if s.output_step > s.duration:
             raise CaseError("simulation.output_step", s.output_step, f"must be <= simulation.duration ({s.duration})")
+        _check_simulation_size(s)
+        if s.engine == "compiled":   # a contradiction of the case, not a failed run (exit 2, not 3)
+            from samtb.solve import kernels
+
+            if s.method != "Radau":
+                raise CaseError("simulation.engine", s.engine, f"needs simulation.method = \"Radau\" (not {s.method!r})")
+            if motion is not None and not kernels.supported(motion):
+                raise CaseError("simulation.engine", s.engine,
+                                f"cannot run motion.kind = {data['motion'].get('kind')!r}{' (this torque)' if data['motion'].get('kind') == 'free' else ''}: "
+                                "use engine = \"scipy\" or \"auto\"")
         tol = Tolerances(rtol=s.rtol, atol_slope=s.atol_slope, atol_strain=s.atol_strain)
         sim = SimulationSettings(s.duration, s.output_step, tol, s.method, s.max_step or math.inf, s.engine)
     loads = _loads(_parse(LoadsIn, data["loads"], "loads"), beam, base_dir) if "loads" in data else None
     return Case(name=name, hub=hub, beam=beam, options=options, motion=motion, simulation=sim,
                 dimensionless=dimensionless, vibration=vibration, data=data, damping=damping, start=start,
                 point_masses=point_masses, loads=loads)
+
+
+#: The fastest prescribed hub speed [rad/s] (about 10 million rpm, beyond any rotor): a bound that
+#: needs no beam, so that ``omega = 1e300`` is refused as a number rather than run.
+MAX_HUB_SPEED = 1.0e6
+#: The largest centrifugal strain rho/E (omega (R + L))^2 a prescribed hub speed may give (twice the
+#: root strain of a uniform beam): beyond 1 no material holds and the small-strain model means nothing.
+MAX_CENTRIFUGAL_STRAIN = 1.0
+
+
+def _check_speed(omega: float, beam, hub) -> None:
+    """Refuse a ``motion.omega`` that would tear any beam apart (a number, not a speed: ``omega = 1e300``).
+
+    A beam so long that ``(R + L)^2`` itself overflows is left to the run, which fails on the overflow
+    (exit 3: the magnitude is the beam's, not the speed's).
+    """
+    if not abs(omega) <= MAX_HUB_SPEED:
+        raise CaseError("motion.omega", omega, f"must be at most {MAX_HUB_SPEED:g} rad/s in magnitude")
+    props = beam.properties(_probe_points())
+    with np.errstate(all="ignore"):
+        reach = np.float64(hub.radius + beam.length) ** 2
+        strain = float(np.max(props.mass / props.axial_stiffness) * np.float64(omega) ** 2 * reach)
+    if np.isfinite(reach) and not strain <= MAX_CENTRIFUGAL_STRAIN:
+        raise CaseError("motion.omega", omega, f"gives a centrifugal strain rho/E (omega (R + L))^2 = {strain:.3g}, "
+                                               f"more than {MAX_CENTRIFUGAL_STRAIN:g}: no beam survives this speed")
+
+
+#: The most output samples a simulation writes (duration / output_step + 1): 10 million rows of the
+#: ~20 CSV columns are ~2 GB in memory and on disk already.
+MAX_OUTPUT_SAMPLES = 10_000_000
+#: The longest simulated time [s] (about 11.6 days): beyond it a run takes hours without a limit.
+MAX_DURATION = 1.0e6
+#: The most time steps ``simulation.max_step`` may force (duration / max_step).
+MAX_FORCED_STEPS = 10_000_000
+
+
+def _check_simulation_size(s: SimulationIn) -> None:
+    """Refuse a simulation whose output grid or forced step count would exhaust memory or time."""
+    if s.duration > MAX_DURATION:
+        raise CaseError("simulation.duration", s.duration, f"must be <= {MAX_DURATION:g} s")
+    samples = s.duration / s.output_step + 1.0
+    if not samples <= MAX_OUTPUT_SAMPLES:
+        raise CaseError("simulation.output_step", s.output_step,
+                        f"gives {samples:.3g} output samples over simulation.duration = {s.duration:g} s, "
+                        f"more than the {MAX_OUTPUT_SAMPLES:,} allowed: make it >= "
+                        f"{s.duration / (MAX_OUTPUT_SAMPLES - 1):.3g} s")
+    if s.max_step is not None and not s.duration / s.max_step <= MAX_FORCED_STEPS:
+        raise CaseError("simulation.max_step", s.max_step,
+                        f"forces {s.duration / s.max_step:.3g} time steps, more than the {MAX_FORCED_STEPS:,} "
+                        f"allowed: make it >= {s.duration / MAX_FORCED_STEPS:.3g} s")
 
 
 def _loads(d: LoadsIn, beam, base_dir) -> Loads:
@@ -706,12 +773,32 @@ def _probe_points():
     return np.linspace(0.0, 1.0, 101)
 
 
+#: The largest case or study file read [bytes]: a real one is a few kB; /dev/zero would read forever.
+MAX_FILE_BYTES = 16 * 1024 * 1024
+#: The deepest nesting of tables and arrays accepted (a case needs 3: ``[material] root = {...}``).
+MAX_DEPTH = 32
+
+
 def read_toml(path) -> dict:
-    """Parse a TOML file; a syntax error becomes a one-line :class:`CaseError`."""
+    """Parse a TOML file; a syntax error becomes a one-line :class:`CaseError`.
+
+    Only a regular file is read (a FIFO would block, a device would read forever), at most
+    :data:`MAX_FILE_BYTES`; tables and arrays nested deeper than :data:`MAX_DEPTH` are refused.
+    """
     path = Path(path)
     try:
+        info = path.stat()
+        if stat.S_ISDIR(info.st_mode):
+            raise IsADirectoryError
+        if not stat.S_ISREG(info.st_mode):
+            raise CaseError("", None, f"case file is not a regular file: {path}")
+        if info.st_size > MAX_FILE_BYTES:
+            raise CaseError("", None, f"case file is larger than {MAX_FILE_BYTES // 2**20} MB: {path}")
         with path.open("rb") as fh:
-            return tomllib.load(fh)
+            raw = fh.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            raise CaseError("", None, f"case file is larger than {MAX_FILE_BYTES // 2**20} MB: {path}")
+        data = tomllib.loads(raw.decode("utf-8"))
     except FileNotFoundError:
         raise CaseError("", None, f"case file not found: {path}") from None
     except IsADirectoryError:
@@ -722,6 +809,31 @@ def read_toml(path) -> dict:
         raise CaseError("", None, f"{path}: not valid TOML (not UTF-8 text: byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise CaseError("", None, f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise CaseError("", None, f"{path}: arrays or tables nested too deeply (at most {MAX_DEPTH} levels)") from None
+    check_depth(data)
+    return data
+
+
+def check_depth(data, limit: int = MAX_DEPTH) -> None:
+    """Refuse tables and arrays nested deeper than ``limit``, naming the dotted key where (iteratively: no recursion)."""
+    stack = [(data, "", 0)]
+    while stack:
+        value, key, depth = stack.pop()
+        if depth > limit:
+            raise CaseError(key, _excerpt_marker, f"nested deeper than {limit} levels")
+        if isinstance(value, dict):
+            stack.extend((v, f"{key}.{k}" if key else str(k), depth + 1) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, f"{key}[{i}]", depth + 1) for i, v in enumerate(value))
+
+
+class _ExcerptMarker:
+    def __repr__(self) -> str:
+        return "..."
+
+
+_excerpt_marker = _ExcerptMarker()
 
 
 def load_case(path) -> Case:

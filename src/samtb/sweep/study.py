@@ -231,6 +231,9 @@ def study_from_dict(data: dict, name: str = "study") -> Study:
         raise CaseError("", data, "a study must be a table of tables")
     for key in data:
         if key not in _STUDY_TABLES:
+            if key in CASE_TABLES and not any(k in data for k in _STUDY_TABLES):
+                raise CaseError("", None, "this is a case file: use samtb simulate (a study file has "
+                                          f"the tables {_STUDY_TABLES})")
             raise CaseError(key, data[key], f"unknown table (expected one of {_STUDY_TABLES})")
     if "base" not in data:
         raise CaseError("base", MISSING, "required table is missing (the base case: [base.beam], ...)")
@@ -342,14 +345,15 @@ def _axis_kinds(table: str, base: dict, axes: dict) -> set | None:
     default = DEFAULT_KINDS[table]
     kinds = set()
     base_table = base.get(table)
-    if isinstance(base_table, dict):
-        kinds.add(base_table.get("kind", default))
+    if isinstance(base_table, dict) and isinstance(base_table.get("kind", default), (str, type(None))):
+        kinds.add(base_table.get("kind", default))   # a list or table as kind: refused when the cases are made
     kind_axis = axes.get(f"{table}.kind")
     if isinstance(kind_axis, list):
         kinds |= {k for k in kind_axis if isinstance(k, str)}
     whole = axes.get(table)
     if isinstance(whole, list):
-        kinds |= {v.get("kind", default) for v in whole if isinstance(v, dict)}
+        kinds |= {v.get("kind", default) for v in whole
+                  if isinstance(v, dict) and isinstance(v.get("kind", default), (str, type(None)))}
     kinds.discard(None)
     return kinds
 
