@@ -14,6 +14,9 @@ __all__ = ["CaseError", "MISSING", "SimulationError", "excerpt", "printable"]
 #: At most this many characters of a value (or key) are echoed in an error message: a table pasted
 #: whole could print secrets of an unrelated TOML file, or run over many screens.
 EXCERPT = 80
+#: A text value (a file name, most often) is echoed up to this many characters: a path is what the
+#: reader needs to find the file.
+EXCERPT_TEXT = 240
 
 
 def printable(text: str) -> str:
@@ -25,8 +28,10 @@ def printable(text: str) -> str:
     return "".join(c if c.isprintable() else (repr(c)[1:-1] if c != "'" else c) for c in str(text))
 
 
-def excerpt(value: Any, limit: int = EXCERPT) -> str:
+def excerpt(value: Any, limit: int | None = None) -> str:
     """The ``repr`` of ``value``, control characters escaped, cut to ``limit`` characters (``...`` marks the cut).
+
+    ``limit`` defaults to :data:`EXCERPT` (tables, arrays, keys) or :data:`EXCERPT_TEXT` (a string).
 
     A value nested too deeply to ``repr`` (a 2000-level table) is shown by ``reprlib``'s bounded repr.
     """
@@ -37,6 +42,8 @@ def excerpt(value: Any, limit: int = EXCERPT) -> str:
 
         text = reprlib.repr(value)
     text = printable(text)
+    if limit is None:
+        limit = EXCERPT_TEXT if isinstance(value, (str, bytes)) and not isinstance(value, _Raw) else EXCERPT
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
