@@ -72,8 +72,9 @@ def test_work_energy_balance_free_hub_scipy_engine():
 @pytest.mark.parametrize("engine", ["compiled", "scipy"])
 def test_engines_agree_under_loads(engine):
     """The two engines integrate the same loaded equations: the compiled run and the scipy run agree to the
-    integration tolerance (1e-6 of the largest tip deflection at rtol 1e-9)."""
-    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=3), loads=LOADS)
+    integration tolerance (1e-6 of the largest tip deflection at rtol 1e-9). Lightly damped (eta = 2 ms):
+    undamped, the loads' tables ring the axial modes (~250,000 steps per simulated second at this rtol)."""
+    model = build_model(BEAM, Hub(0.4, 2.0), ModelOptions(modes=3, retardation_time=2e-3), loads=LOADS)
     a = simulate_model(model, SpinUp(4.0, 1.0), 0.4, 0.02, tolerances=TIGHT, engine=engine)
     b = simulate_model(model, SpinUp(4.0, 1.0), 0.4, 0.02, tolerances=TIGHT,
                        engine="scipy" if engine == "compiled" else "compiled")
