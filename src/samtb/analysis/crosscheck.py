@@ -106,7 +106,7 @@ from scipy.interpolate import CubicSpline
 from samtb.common.errors import CaseError
 from samtb.model.beam import Beam, Hub
 from samtb.solve.integrate import SimulationError
-from samtb.model.motion import FreeHub
+from samtb.model.motion import FreeHub, PDHub
 
 __all__ = [
     "CrosscheckHistory", "RefinementLevel", "RefinementRecord", "exudyn_history", "converged_history",
@@ -176,10 +176,13 @@ def output_times(duration: float, output_step: float) -> np.ndarray:
     return t
 
 
-def _element_properties(beam: Beam, elements: int, points: int = 4):
-    """Element averages of the section properties (Gauss–Legendre, ``points`` per element)."""
+def _element_properties(beam: Beam, elements: int, points: int = 4, edges=None):
+    """Element averages of the section properties (Gauss–Legendre, ``points`` per element).
+
+    ``edges``: the element boundaries as fractions of the length (default ``elements`` equal elements).
+    """
     g, w = np.polynomial.legendre.leggauss(points)
-    edges = np.linspace(0.0, 1.0, elements + 1)
+    edges = np.linspace(0.0, 1.0, elements + 1) if edges is None else np.asarray(edges, float)
     xi = edges[:-1, None] + 0.5 * (g[None, :] + 1.0) * np.diff(edges)[:, None]
     p = beam.properties(xi.ravel())
     avg = lambda a: 0.5 * (np.asarray(a).reshape(elements, points) @ w)  # noqa: E731
@@ -187,6 +190,38 @@ def _element_properties(beam: Beam, elements: int, points: int = 4):
         "mass": avg(p.mass), "axial": avg(p.axial_stiffness), "bending": avg(p.bending_stiffness),
         "shear": avg(p.shear_stiffness), "rotary": avg(p.rotary_inertia),
     }
+
+
+def _mesh_edges(length: float, elements: int, point_masses) -> np.ndarray:
+    """Element boundaries (fractions of the length): ``elements`` equal elements, plus a node at every
+    point mass that does not already sit on one (a point mass is lumped on a node)."""
+    edges = np.linspace(0.0, 1.0, elements + 1)
+    spacing = 1.0 / elements
+    for pm in point_masses:
+        xi = float(pm.position) / length
+        if np.min(np.abs(edges - xi)) > 1e-9 * spacing:
+            edges = np.sort(np.append(edges, xi))
+    return edges
+
+
+def _check_point_masses(point_masses, length: float):
+    """Refuse what the cross-check does not model: an offset centre of mass, a mass beyond the tip."""
+    for k, pm in enumerate(point_masses):
+        if pm.offset != 0.0:
+            # an offset centre needs a second rigid body welded to the node; not built (yet)
+            raise CaseError(f"point_mass[{k}].offset", pm.offset,
+                            "the Exudyn cross-check models point masses on the beam axis only (offset = 0)")
+        if pm.position > length * (1.0 + 1e-12):
+            raise CaseError(f"point_mass[{k}].position", pm.position, f"lies beyond the tip (length {length:g} m)")
+
+
+def _check_pd(motion: PDHub):
+    """Refuse the parts of the PD/PID law the cross-check does not model (the integral and strain feedback)."""
+    if motion.ki != 0.0:
+        raise CaseError("motion.ki", motion.ki, "the Exudyn cross-check models the PD law only (ki = 0)")
+    if motion.strain_gain != 0.0:
+        raise CaseError("motion.strain_gain", motion.strain_gain,
+                        "the Exudyn cross-check models the PD law without strain feedback (strain_gain = 0)")
 
 
 def _initial_hub_state(motion):
@@ -207,14 +242,18 @@ def exudyn_history(
     step: float = 1e-3,
     rotary_inertia: bool = True,
     t_eval=None,
+    point_masses=(),
 ) -> CrosscheckHistory:
     """Simulate ``beam`` on ``hub`` under ``motion`` with Exudyn's geometrically exact 2D beam.
 
     ``motion`` is a prescribed motion (any callable ``motion(t) -> (theta,
     theta_dot, theta_ddot)``: :class:`~samtb.model.motion.SpinUp`,
     :class:`~samtb.model.motion.ConstantSpeed`, :class:`~samtb.model.motion.TabulatedMotion`,
-    :class:`~samtb.model.motion.CallableMotion`) or a :class:`~samtb.model.motion.FreeHub`.
-    Outputs are sampled at ``t_eval`` or, by default, on the grid of
+    :class:`~samtb.model.motion.CallableMotion`, :class:`~samtb.model.motion.Slew`) or a
+    :class:`~samtb.model.motion.FreeHub` (torque-driven, or a :class:`~samtb.model.motion.PDHub` without
+    integral and strain feedback). ``point_masses``: :class:`~samtb.model.attachments.PointMass` objects on
+    the axis (offset 0; a moment of inertia is allowed), each lumped on a node of the mesh
+    (module docstring, "Point masses"). Outputs are sampled at ``t_eval`` or, by default, on the grid of
     :func:`samtb.simulate_model` (:func:`output_times`). The model, its
     driving and its integrator are described in the module docstring.
 
@@ -233,13 +272,22 @@ def exudyn_history(
         raise ValueError(f"step must be a finite number > 0, got {step!r}")
     t_out = output_times(duration, output_step) if t_eval is None else np.asarray(t_eval, float)
     free = isinstance(motion, FreeHub)
+    pd = isinstance(motion, PDHub)
+    if pd:
+        _check_pd(motion)
     r0, length = float(hub.radius), float(beam.length)
-    props = _element_properties(beam, elements)
+    point_masses = tuple(point_masses)
+    _check_point_masses(point_masses, length)
+    edges = _mesh_edges(length, elements, point_masses)
+    uniform = edges.size == elements + 1
+    elements = edges.size - 1
+    props = _element_properties(beam, elements, edges=edges)
     theta0, omega0 = _initial_hub_state(motion)
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    x_ref = r0 + np.linspace(0.0, length, elements + 1)
+    # (the uniform mesh is built exactly as before point masses existed: its numbers stay bit-identical)
+    x_ref = r0 + (np.linspace(0.0, length, elements + 1) if uniform else length * edges)
     c0, s0 = math.cos(theta0), math.sin(theta0)
     nodes = []
     for x in x_ref:
@@ -249,15 +297,21 @@ def exudyn_history(
             initialCoordinates=[x * c0 - x, x * s0, theta0],
             initialVelocities=[-omega0 * x * s0, omega0 * x * c0, omega0],
         )))
-    h_el = length / elements
+    h_els = np.full(elements, length / elements) if uniform else length * np.diff(edges)
     for e in range(elements):
         mbs.AddObject(items.ObjectBeamGeometricallyExact2D(
-            nodeNumbers=[nodes[e], nodes[e + 1]], length=h_el,
+            nodeNumbers=[nodes[e], nodes[e + 1]], length=float(h_els[e]),
             massPerLength=float(props["mass"][e]),
             crossSectionInertia=float(props["rotary"][e]) if rotary_inertia else 0.0,
             bendingStiffness=float(props["bending"][e]), axialStiffness=float(props["axial"][e]),
             shearStiffness=float(props["shear"][e]),
         ))
+    for pm in point_masses:
+        # a rigid body on the node: its centre is the axis point, its rotation the section's (psi_abs),
+        # so mass and moment of inertia enter exactly as in docs/model.md §3.8 with offset 0
+        k = int(np.argmin(np.abs(edges - float(pm.position) / length)))
+        mbs.AddObject(items.ObjectRigidBody2D(nodeNumber=nodes[k], mass=float(pm.mass),
+                                              inertia=float(pm.moment_of_inertia)))
     root = nodes[0]
     if free:
         ground = mbs.AddObject(items.ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
@@ -268,12 +322,26 @@ def exudyn_history(
                                                          inertia=float(hub.moment_of_inertia)))
         m_axis = mbs.AddMarker(items.MarkerBodyPosition(bodyNumber=hub_body, localPosition=[-r0, 0.0, 0.0]))
         mbs.AddObject(items.ObjectJointRevolute2D(markerNumbers=[m_ground, m_axis]))
-        torque = motion.torque
-        m_root = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=root))
-        mbs.AddLoad(items.LoadTorqueVector(
-            markerNumber=m_root, loadVector=[0.0, 0.0, 0.0],
-            loadVectorUserFunction=lambda mbs_, t, load: [0.0, 0.0, float(torque(t))],
-        ))
+        if pd:
+            # the PD torque on the hub angle: a coordinate spring-damper between the ground and the root
+            # node's rotation (= the hub angle, the root is clamped) whose user function gets the angle
+            # and rate, u = theta - 0 and v = theta_dot, and returns the connector force f; the
+            # generalised force on theta is -f, so f = -tau(t, theta, theta_dot)
+            n_fix = mbs.AddNode(items.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+            m_fix = mbs.AddMarker(items.MarkerNodeCoordinate(nodeNumber=n_fix, coordinate=0))
+            m_rot = mbs.AddMarker(items.MarkerNodeCoordinate(nodeNumber=root, coordinate=2))
+            law = motion.law
+            mbs.AddObject(items.ObjectConnectorCoordinateSpringDamper(
+                markerNumbers=[m_fix, m_rot], stiffness=0.0, damping=0.0,
+                springForceUserFunction=lambda mbs_, t, item, u, v, k_, d_, off: -law(t, u, v, 0.0, 0.0),
+            ))
+        else:
+            torque = motion.torque
+            m_root = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=root))
+            mbs.AddLoad(items.LoadTorqueVector(
+                markerNumber=m_root, loadVector=[0.0, 0.0, 0.0],
+                loadVectorUserFunction=lambda mbs_, t, load: [0.0, 0.0, float(torque(t))],
+            ))
     else:
         n_ground = mbs.AddNode(items.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
         m_ground = mbs.AddMarker(items.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
@@ -422,6 +490,7 @@ def converged_history(
     tolerance: float = 1e-4,
     max_levels: int = 5,
     rotary_inertia: bool = True,
+    point_masses=(),
 ) -> tuple[CrosscheckHistory, RefinementRecord]:
     """Refine the Exudyn model until its tip deflection has converged.
 
@@ -445,7 +514,7 @@ def converged_history(
     ne, dt = int(elements), float(step)
     for _ in range(int(max_levels)):
         hist = exudyn_history(beam, hub, motion, duration, output_step, elements=ne, step=dt,
-                              rotary_inertia=rotary_inertia)
+                              rotary_inertia=rotary_inertia, point_masses=point_masses)
         max_v = float(np.max(np.abs(hist.v_tip)))
         if previous is None:
             change = rel = u_change = math.nan
