@@ -113,3 +113,29 @@ def test_pd_hub_against_exudyn():
     assert 0.063 < cv["max_ref"] < 0.065 and 1.7 < ct["max_ref"] < 1.85
     assert cv["rel_max"] <= 4.5e-4, cv              # measured 1.4e-4
     assert ct["rel_max"] <= 1.5e-5, ct              # measured 4.7e-6
+
+
+@needs_exudyn
+def test_cli_crosscheck_takes_a_tip_mass(tmp_path):
+    """`samtb crosscheck` runs a case with a [[point_mass]] (it refused them before): Kane, 1.5 s, 8 el / 5 ms."""
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from samtb.cli import main
+
+    text = (Path(__file__).resolve().parents[2] / "examples" / "kane.toml").read_text()
+    text = text.replace("duration = 30.0", "duration = 1.5")
+    assert "duration = 1.5" in text
+    case = tmp_path / "tip.toml"
+    case.write_text(text + "\n[[point_mass]]\nposition = 8.0\nmass = 0.323\n")
+    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / "xc"), "--elements", "8",
+                                    "--step", "5e-3", "--no-refine"])
+    assert res.exit_code == 0, res.output
+    line = next(ln for ln in res.output.splitlines() if ln.startswith("v_tip diff"))
+    rel = float(line.split("=")[1].split()[0])
+    assert rel <= 1e-2, line                        # 8 elements: Exudyn's own error dominates
+    offset = tmp_path / "offset.toml"
+    offset.write_text(text + "\n[[point_mass]]\nposition = 8.0\nmass = 0.323\noffset = 0.1\n")
+    res = CliRunner().invoke(main, ["crosscheck", str(offset), "-o", str(tmp_path / "xo"), "--no-refine"])
+    assert res.exit_code == 2 and "offset" in res.output, res.output

@@ -54,9 +54,24 @@ Hub and clamp
   every point), the point of that body at the hub axis is pinned to the
   ground by ``ObjectJointRevolute2D``, and the torque acts on the root node
   through ``LoadTorqueVector`` with a ``loadVectorUserFunction``.
+* :class:`samtb.model.motion.PDHub`: the same free hub, the torque
+  :math:`\tau = k_p(\theta_\mathrm{ref}-\theta) + k_d(\dot\theta_\mathrm{ref}-\dot\theta)` (saturated at
+  ``torque_limit``, :meth:`PDHub.law`) from the ``springForceUserFunction`` of an
+  ``ObjectConnectorCoordinateSpringDamper`` between the ground and the root node's rotation, which
+  hands it the hub angle and rate of the current Newton iterate. The integral term (``ki``) and strain feedback (``strain_gain``) are
+  refused.
+* Prescribed motions include :class:`samtb.model.motion.Slew` (any callable angle): the same
+  constraint user functions.
 * Initial state: the straight, undeformed beam at rest relative to the hub
   (nodal positions and velocities of a rigid rotation by the initial angle
   and speed), as in :func:`samtb.simulate_model`.
+
+Point masses
+------------
+A :class:`samtb.PointMass` on the axis (``offset`` 0) is an ``ObjectRigidBody2D`` with its mass and
+moment of inertia on the node at its position (a node is inserted into the mesh there if none sits
+on it): the node's position is the axis point and its rotation the section's absolute rotation, so
+the kinetic energy is that of docs/model.md §3.8. An offset centre of mass is refused.
 
 Time integration
 ----------------

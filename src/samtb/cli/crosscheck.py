@@ -90,8 +90,6 @@ def register(main):
         case = load_case(case_file)
         if case.beam is None:
             raise CaseError("beam", None, "a cross-check needs a [beam] table")
-        if case.point_masses:
-            raise CaseError("point_mass", "[[point_mass]]", "the Exudyn cross-check does not model point masses yet")
         if case.motion is None or case.simulation is None:
             raise CaseError("motion" if case.motion is None else "simulation", None,
                             "a cross-check needs [motion] and [simulation] tables")
@@ -104,12 +102,14 @@ def register(main):
         result = run(case)
         if no_refine:
             hist = exudyn_history(case.beam, case.hub, case.motion, sim.duration, sim.output_step,
-                                  elements=elements, step=step, rotary_inertia=rotary, t_eval=result.t)
+                                  elements=elements, step=step, rotary_inertia=rotary, t_eval=result.t,
+                                  point_masses=case.point_masses)
             record = None
         else:
             hist, record = converged_history(case.beam, case.hub, case.motion, sim.duration, sim.output_step,
                                              elements=elements, step=step, tolerance=tolerance,
-                                             max_levels=max_levels, rotary_inertia=rotary)
+                                             max_levels=max_levels, rotary_inertia=rotary,
+                                             point_masses=case.point_masses)
         t = result.t
         # both runs sample the same grid (samtb.analysis.crosscheck.output_times); interpolate in case they differ
         v_exu = np.interp(t, hist.t, hist.v_tip)
