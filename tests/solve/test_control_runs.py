@@ -234,43 +234,74 @@ def closed_loop_first_mode(model, kp, kd, g):
     return lam[i], left[:, i]
 
 
-@pytest.mark.skip(reason="written, not yet run to completion within the helper's time limit (issue 11 follow-up)")
+def linear_closed_loop_first_mode(model, kp, kd, g):
+    """The first flexible mode of the PD + strain-feedback loop from samtb's linear model at rest
+    (samtb.analysis.statespace.state_space, the full model: x = (theta, q, theta_dot, q_dot)) closed by output
+    feedback u = -K y, K = [kp, kd, 0, g] on y = (theta, theta_dot, v_tip, root moment): A_cl = A - B K C.
+    Returns its eigenvalue and left eigenvector (the bending pair is fast: Im > 5 rad/s)."""
+    from samtb.analysis.statespace import state_space
+
+    ss = state_space(model, about="rest")
+    gain = np.zeros((1, len(ss.output_names)))
+    gain[0, ss.output_index("theta")] = kp
+    gain[0, ss.output_index("theta_dot")] = kd
+    gain[0, ss.output_index("root_bending_moment_elastic")] = g
+    lam, left = scipy.linalg.eig(ss.A - ss.B[:, :1] @ gain @ ss.C, left=True, right=False)
+    fast = np.flatnonzero(lam.imag > 5.0)
+    i = fast[np.argmin(np.abs(lam[fast]))]
+    return lam[i], left[:, i]
+
+
 @pytest.mark.parametrize("g", [0.0, 0.3, 0.6])
 def test_strain_feedback_damps_the_first_mode_as_the_linear_model_predicts(g):
-    """Hold at 0 (kp = 0.5, kd = 0.3) from an initial tip deflection of 1 mm in the first clamped mode: the
-    first flexible mode's modal amplitude |w^H x(t)| (w its left eigenvector in the linear closed loop)
-    decays at Re(lambda) of the linear model to 2 % (the amplitude is small: nonlinear terms O(1e-6); the
-    fit over 3 s sees the other modes' leakage ~1e-3). Strain feedback g = 0.3, 0.6 raises the decay rate
-    several times over the hub's damping alone (g = 0)."""
-    model = arm()
-    lam, w = closed_loop_first_mode(model, 0.5, 0.3, g)
+    """Damped arm (Kelvin-Voigt eta = 2 ms) held at 0 (kp = 0.5, kd = 0.3) from a tip deflection of 1 mm in the
+    first clamped mode, 0.6 s: the closed loop's first flexible mode amplitude w^H x(t) (w its left eigenvector
+    in the linear closed loop, A - B K C of samtb.linearise's model) decays at Re(lambda) and turns at
+    Im(lambda) of the linear model to 1e-4 (the amplitude is small: the nonlinear terms are O(1e-6) relative;
+    seen < 1e-8). The strain gain acts mostly as a stiffness on this light hub (J_h = 0.01 kg m^2, the beam
+    0.06): g = 0.6 lowers the mode from 34.7 to 23.1 rad/s and its decay rate from 10.8 to 9.6 1/s, so a
+    0.5 % error in the strain term moves Im(lambda) by ~2e-3 relative: caught."""
+    model = arm(retardation_time=2e-3)
+    lam, w = linear_closed_loop_first_mode(model, 0.5, 0.3, g)
     zero = np.zeros(model.n)
     mass, _ = model.mass_and_bias(zero, zero, 0.0)
     _, phi = scipy.linalg.eigh(model.stiffness, mass[1:, 1:])
     shape = phi[:, 0]
     q0 = 1e-3 * shape / abs(model.tip_jacobian(zero)[1] @ shape)
-    r = simulate_model(model, PDHub(target=0.0, kp=0.5, kd=0.3, strain_gain=g), 3.0, 0.005,
-                       tolerances=Tolerances(rtol=1e-8, atol_strain=1e-14), initial_q=q0)
+    r = simulate_model(model, PDHub(target=0.0, kp=0.5, kd=0.3, strain_gain=g), 0.6, 0.005,
+                       tolerances=Tolerances(rtol=1e-8, atol_strain=1e-12), initial_q=q0)
     x = np.column_stack([r.theta, r.q, r.theta_dot, r.q_dot])
-    amp = np.abs(x @ w.conj())
-    keep = r.t > 0.2
-    rate = np.polyfit(r.t[keep], np.log(amp[keep]), 1)[0]
-    assert rate == pytest.approx(lam.real, rel=2e-2)
-    sigma0 = closed_loop_first_mode(model, 0.5, 0.3, 0.0)[0].real
+    modal = x @ w.conj()
+    keep = r.t > 0.05
+    rate = np.polyfit(r.t[keep], np.log(np.abs(modal[keep])), 1)[0]
+    turn = np.polyfit(r.t[keep], np.unwrap(np.angle(modal[keep])), 1)[0]
+    assert rate == pytest.approx(lam.real, rel=1e-4)
+    assert abs(turn) == pytest.approx(lam.imag, rel=1e-4)
     if g:
-        assert lam.real < 2.0 * sigma0 < 0.0
-    print(f"\ng = {g}: decay rate {rate:.5f} 1/s (linear {lam.real:.5f}; g = 0: {sigma0:.5f})")
+        assert lam.imag < linear_closed_loop_first_mode(model, 0.5, 0.3, 0.0)[0].imag
+    # samtb.linearise's B and C closed by output feedback = the loop built by hand from the mass matrix's hub
+    # row, K and the kernel's root-moment row (closed_loop_first_mode, undamped arm): to 1e-9
+    undamped = arm()
+    assert linear_closed_loop_first_mode(undamped, 0.5, 0.3, g)[0] == pytest.approx(
+        closed_loop_first_mode(undamped, 0.5, 0.3, g)[0], rel=1e-9)
+    print(f"\ng = {g}: decay rate {rate:.6f} 1/s, frequency {abs(turn):.6f} rad/s "
+          f"(linear {lam.real:.6f}{lam.imag:+.6f}j)")
 
 
-@pytest.mark.skip(reason="written, not yet run to completion within the helper's time limit (issue 11 follow-up)")
 def test_pd_slew_work_energy_balance_with_damping():
-    """PD slew (0.8 rad, cycloidal reference in 1 s, strain feedback) of the damped flexible arm
-    (Kelvin-Voigt eta = 2 ms): int tau theta_dot dt = E(t) - E(0) + D(t) to 1e-6 of max E (Simpson on 1 ms
-    samples ~1e-9 of E; the integrator at rtol 1e-9)."""
+    """PD slew (0.8 rad, cycloidal reference in 0.4 s, strain feedback, peak torque 2.0 N m, unsaturated) of the
+    damped flexible arm (Kelvin-Voigt eta = 2 ms), 0.6 s: int tau theta_dot dt = E(t) - E(0) + D(t) to 1e-7 of
+    max E (Simpson on 1 ms samples of a smooth torque; seen 5.3e-9). The dissipated energy is 2.4 % of max E,
+    so a 0.5 % error in the damping's dissipation (1.2e-4 of max E) is caught 1000 times over. Unsaturated on
+    purpose: a saturated law's torque has kinks that Simpson's rule on output samples integrates only to O(h^2)
+    (measured with torque_limit = 0.5: 1.8e-5 of max E at 1 ms samples, 1.1e-6 at 0.25 ms, whatever the
+    integrator's rtol: the quadrature's error, not the model's)."""
     model = arm(retardation_time=2e-3)
-    motion = PDHub(target=0.8, kp=3.0, kd=0.6, strain_gain=0.3, slew_time=1.0, torque_limit=0.5)
-    r = simulate_model(model, motion, 1.5, 0.001, tolerances=Tolerances(rtol=1e-9, atol_strain=1e-15))
+    motion = PDHub(target=0.8, kp=3.0, kd=0.6, strain_gain=0.3, slew_time=0.4)
+    r = simulate_model(model, motion, 0.6, 0.001, tolerances=Tolerances(rtol=1e-9, atol_strain=1e-12))
     e = r.total_energy
     work = cumulative_simpson(r.torque * r.theta_dot, x=r.t, initial=0.0)
-    assert r.dissipated_energy[-1] > 1e-3 * e.max()
-    assert np.max(np.abs(work - (e - e[0] + r.dissipated_energy))) <= 1e-6 * e.max()
+    assert r.dissipated_energy[-1] > 1e-2 * e.max()
+    err = np.max(np.abs(work - (e - e[0] + r.dissipated_energy))) / e.max()
+    print(f"\nwork-energy balance: {err:.2e} of max E; dissipated {r.dissipated_energy[-1] / e.max():.3e} of max E")
+    assert err <= 1e-7
