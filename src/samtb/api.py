@@ -67,7 +67,7 @@ def linearise(case: Case, *, about: str | None = None, speed: float | None = Non
     default: "steady" when a ``speed`` is given, else "rest". ``modes``: keep the rigid-body mode and
     the K lowest flexible modes (None: every coordinate). ``tip_force`` adds a tip force normal to the
     beam [N] as a second input. Returns a :class:`samtb.analysis.statespace.StateSpaceModel`
-    (states, inputs, outputs and the derivation: that module's docstring; docs/control-linear.md).
+    (states, inputs, outputs and the derivation: that module's docstring; docs/control.md "Linear models").
     Errors name the argument (``about``, ``speed``, ``modes``).
     """
     from samtb.analysis.statespace import state_space

@@ -45,7 +45,7 @@ def register(main: click.Group) -> None:
     @click.option("-q", "--quiet", is_flag=True, help="No summary.")
     @guarded
     def statespace(case_file, speed, about, modes, tip_force, output, quiet):
-        """The linear state-space model of CASE_FILE's beam on a free hub (docs/control-linear.md).
+        """The linear state-space model of CASE_FILE's beam on a free hub (docs/control.md "Linear models").
 
         States: hub angle, flexible coordinates (or modal coordinates with --modes) and their rates; inputs:
         hub torque [N m] (and the tip force [N]); outputs: theta [rad], theta_dot [rad/s], v_tip [m],
