@@ -2,7 +2,7 @@
 
 The arm (20 mm x 3 mm aluminium, 1 m, on a hub of radius 5 cm and inertia 0.01 kg m^2) is linearised
 about rest on a FREE hub (samtb.linearise: states theta, the flexible coordinates and their rates;
-docs/control-linear.md), truncated to the rigid-body mode and the 2 lowest flexible modes, and an LQR is
+docs/control.md "Linear models"), truncated to the rigid-body mode and the 2 lowest flexible modes, and an LQR is
 designed with python-control to slew the hub by 90 degrees with little tip vibration. The script checks
 the closed-loop poles (all in the left half-plane, equal to eig(A - B K)) and the linear closed-loop
 response, and prints them.
