@@ -336,3 +336,53 @@ def typeof_equal(a, b):
     from numba import typeof
 
     return typeof(a) == typeof(b)
+
+
+@pytest.mark.parametrize("theory,basis,rot", [
+    ("timoshenko", "default", False), ("timoshenko", "paper", True), ("timoshenko", "default", True),
+    ("euler-bernoulli", "default", False), ("hybrid", "default", False),
+])
+@pytest.mark.parametrize("motion", [SpinUp(6.0, 15.0), FreeHub.constant(2.0, initial_speed=1.0)], ids=["spinup", "free"])
+def test_compiled_point_mass_gravity_equals_numpy(theory, basis, rot, motion):
+    """Gravity on point masses (docs/model.md §3.8, §3.9): kernels._external adds the point masses' weight as
+    samtb.model.loads.generalised_forces does. Gravity scaled by a table and a tip force on: the rhs equals the
+    numpy system to 1e-10 of its largest entry (cond(M)·eps, as in test_compiled_loads_equal_numpy), the work rate
+    to 1e-12; _external's forces, resultant and potential to 1e-12; kernels.load_histories' V to 1e-12; and the
+    point masses really act (the forces differ from the bare beam's)."""
+    from samtb import Loads, PointMass
+    from samtb.model.loads import generalised_forces
+
+    loads = Loads(gravity=(3.0, -9.81), tip_force=(50.0, -80.0), gravity_table=((0.0, 5.0, 10.0), (1.0, 0.5, 2.0)))
+    masses = (PointMass(1.3, 2.5, moment_of_inertia=0.2, offset=0.3), PointMass(4.0, 1.2, 0.05, 0.1))
+    options = ModelOptions(theory=theory, modes=4, basis=basis, rotary_inertia=rot)
+    model = build_model(BEAM, Hub(0.4, 2.0), options, point_masses=masses, loads=loads)
+    system = _System(model, motion)
+    rng = np.random.default_rng(4)
+    y = 0.05 * rng.standard_normal(2 * model.n + (2 if system.free else 0) + 1)
+    args = kernels.pack(model, motion)
+    n = model.n
+    for t in (0.3, 7.0, 20.0):
+        ref = system(t, y)
+        got = kernels.rhs(t, y, args)
+        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
+        assert abs(got[-1] - ref[-1]) <= 1e-12 * abs(ref[-1]) and ref[-1] != 0
+    q = (y[1 : n + 1] if system.free else y[:n]).copy()
+    qd = (y[n + 2 : 2 * n + 2] if system.free else y[n : 2 * n]).copy()
+    theta, t = 0.8, 7.0
+    asm = kernels._assemble(args, q, qd, 1.1)
+    grav, expl, res, pot, rate = kernels._external(args, t, theta, q, asm[2], asm[3], asm[4], asm[5], asm[10])
+    terms = generalised_forces(model, q, theta, t)
+    for a, b in ((grav, terms.gravity), (expl, terms.explicit), (res, terms.resultant)):
+        assert np.max(np.abs(a - b)) <= 1e-12 * np.abs(b).max()
+    assert abs(pot - terms.potential) <= 1e-12 * abs(terms.potential)
+    assert abs(rate - terms.potential_rate) <= 1e-12 * abs(terms.potential_rate)
+    bare = generalised_forces(build_model(BEAM, Hub(0.4, 2.0), options, loads=loads), q, theta, t)
+    assert np.abs(terms.gravity - bare.gravity).max() > 0.05 * np.abs(terms.gravity).max()
+    times = np.array([0.3, 7.0, 20.0])
+    states = np.ascontiguousarray(np.tile(y, (3, 1)))
+    drive = kernels.hub_history(args, times)
+    hist = kernels.load_histories(args, times, states, drive)
+    for i, ti in enumerate(times):
+        th = y[0] if system.free else drive[i, 0]
+        ref = generalised_forces(model, q, th, ti).potential
+        assert abs(hist[i] - ref) <= 1e-12 * abs(ref)

@@ -637,8 +637,6 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     """
     if not isinstance(loads, Loads):
         raise TypeError(f"loads must be a samtb.model.loads.Loads, got {type(loads).__name__}")
-    if point_masses and loads.has_gravity:
-        raise ValueError("gravity on point masses is not modelled yet: give either [loads] gravity or [[point_mass]]")
     opts = options if root is None else replace(options, root=root)
     point_masses = tuple(point_masses)
     hinge = opts.root

@@ -12,12 +12,15 @@ components to inertial ones, and a point of the axis sits at :math:`R(\theta)\,r
 
 Gravity acts on a set of *mass points* (:class:`MassPoints`: floating positions ``r_i``, Jacobians
 :math:`J_i = \partial r_i/\partial q`, masses ``m_i``; the beam's are its quadrature nodes with
-:math:`m_i = \rho A w_i l`, and a point mass appends its own row). Its potential, with the datum the
+:math:`m_i = \rho A w_i l`; a point mass (docs/model.md §3.8) is one more point, its centre
+:math:`c_p = r(s_p) + d(\cos\psi_p, \sin\psi_p)` with the Jacobian of :meth:`Model.point_mass_kinematics`,
+whose n columns include the section rotation's: :func:`_point_mass_gravity`). Its potential, with the datum the
 undeformed beam at :math:`\theta = 0`,
 
 .. math::
 
-    V = -\sum_i m_i\,\big(g\cdot R(\theta)\,r_i - g\cdot r_i^0\big), \qquad r_i^0 = (r_0 + s_i, 0),
+    V = -\sum_i m_i\,\big(g\cdot R(\theta)\,r_i - g\cdot r_i^0\big), \qquad r_i^0 = (r_0 + s_i, 0)
+    \quad (\text{a point mass: } r_p^0 = (r_0 + s_p + d, 0)),
 
 gives with :math:`g_f = R(\theta)^T g` (gravity in floating components)
 
@@ -56,7 +59,8 @@ from typing import NamedTuple
 import numpy as np
 
 __all__ = ["Loads", "FRAMES", "TABLE_NAMES", "MassPoints", "table_factor", "beam_mass_points",
-           "psi_tip_row", "generalised_forces", "LoadTerms", "load_stiffness"]
+           "psi_tip_row", "generalised_forces", "LoadTerms", "load_stiffness",
+           "point_mass_centres_at_rest"]
 
 #: ``tip_force_frame`` values, in the order of their kernel codes (0, 1, 2).
 FRAMES = ("inertial", "floating", "follower")
@@ -184,7 +188,8 @@ class MassPoints(NamedTuple):
 def beam_mass_points(model, kin) -> MassPoints:
     """The beam's mass points: its quadrature nodes, rho A w l each (``kin``: :meth:`Model.kinematics`).
 
-    A point mass (another stage) appends its position, Jacobian and mass as one more row."""
+    The point masses are not among them (their Jacobians have all n columns): :func:`generalised_forces`
+    adds their gravity itself."""
     m = model.node_mass.size
     x0 = model.hub.radius + model.beam.length * model.quadrature.xi
     return MassPoints(kin.x[:m], kin.y[:m], kin.jx, kin.jy, model.node_mass, x0)
@@ -250,8 +255,14 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
     grav[1 : nt + 1] = points.jx.T @ mx + points.jy.T @ my
     grav[0] = points.x @ my - points.y @ mx
     v1 = -(points.x @ mx + points.y @ my) + gx * (points.mass @ points.x0)   # V at factor 1, datum: undeformed, theta 0
+    sums = np.array([mx.sum(), my.sum(), (points.x - r0) @ my - points.y @ mx])
+    if model.point_masses and (gx != 0.0 or gy != 0.0):
+        pg, psums, pv1 = _point_mass_gravity(model, q, gx, gfx, gfy)
+        grav += pg
+        sums += psums
+        v1 += pv1
     grav *= fac[0]
-    res += fac[0] * np.array([mx.sum(), my.sum(), (points.x - r0) @ my - points.y @ mx])
+    res += fac[0] * sums
     # tip force and moment
     xl, yl = kin.x[-1], kin.y[-1]
     f1, f2 = fac[1] * loads.tip_force[0], fac[1] * loads.tip_force[1]
@@ -282,6 +293,34 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
     return LoadTerms(grav, expl, res, float(fac[0] * v1), float(rate[0] * v1))
 
 
+def point_mass_centres_at_rest(model) -> np.ndarray:
+    r"""Undeformed x [m] at theta = 0 of the point masses' centres, :math:`x^0_p = r_0 + s_p + d` (the gravity
+    datum, docs/model.md §3.9); :math:`s_p` as the kinematics integrate it (``point_mass_rows`` summed: the
+    rule is exact for the undeformed integrand 1), so that V = 0 holds to round-off at the datum."""
+    d = np.array([p.offset for p in model.point_masses], float)
+    return model.hub.radius + model.point_mass_rows.sum(axis=1) + d
+
+
+def _point_mass_gravity(model, q, gx, gfx, gfy):
+    r"""Gravity on the point masses (docs/model.md §3.8, §3.9), at factor 1: (forces (n+1,), (Fx, Fy, M) on the
+    beam about the root point, V_p).
+
+    With the centres :math:`c_p` and their Jacobians :math:`\partial c_p/\partial q` (n columns, the section
+    rotation's condensed coordinates included: :meth:`Model.point_mass_kinematics`),
+    :math:`V_p = -\sum m_p\,(g\cdot R(\theta)c_p - g_Xx^0_p)`, so
+    :math:`Q_q = \sum m_p(\partial c_p/\partial q)^Tg_f`,
+    :math:`Q_\theta = \sum m_p(x_pg_{f,y} - y_pg_{f,x})`."""
+    pk = model.point_mass_kinematics(q)
+    mp = np.array([p.mass for p in model.point_masses], float)
+    mx, my = mp * gfx, mp * gfy
+    grav = np.zeros(model.n + 1)
+    grav[1:] = pk.jx.T @ mx + pk.jy.T @ my
+    grav[0] = pk.x @ my - pk.y @ mx
+    sums = np.array([mx.sum(), my.sum(), (pk.x - model.hub.radius) @ my - pk.y @ mx])
+    v1 = -(pk.x @ mx + pk.y @ my) + gx * (mp @ point_mass_centres_at_rest(model))
+    return grav, sums, float(v1)
+
+
 def load_stiffness(model, q, theta, t) -> np.ndarray:
     r"""The load stiffness :math:`-\partial Q_q/\partial q` (n, n) at fixed theta and t (added to the tangent).
 
@@ -291,6 +330,10 @@ def load_stiffness(model, q, theta, t) -> np.ndarray:
     :math:`\partial Q_q/\partial q = \sum_j (c^x_j\,\partial^2 f_x/\partial q^2 + c^y_j\,\partial^2 f_y/\partial q^2)|_j`
     (as the centrifugal Hessian of :func:`samtb.solve.statics.relative_rest_tangent`); a follower force adds
     :math:`J_{tip}^T\,\partial F_f/\partial\psi\;\partial\psi(l)/\partial q` (not symmetric: it is not conservative).
+    Gravity on a point mass (docs/model.md §3.8) adds its weight :math:`m_pg_f` to the force weights through
+    ``point_mass_rows`` and the offset's term
+    :math:`-m_pd_p\,(g_{f,x}\cos\psi_p + g_{f,y}\sin\psi_p)\,\Psi_p^T\Psi_p`, from
+    :math:`\partial^2 c/\partial q^2 = \sum_j R_{pj}\,\partial^2 f/\partial q^2|_j - d\,(\cos\psi_p, \sin\psi_p)\,\Psi_p^T\Psi_p`.
     """
     from samtb.model.equations import _integrands
 
@@ -321,6 +364,16 @@ def load_stiffness(model, q, theta, t) -> np.ndarray:
     wx[m] += ffx
     wy[m] += ffy
     cx, cy = cum.T @ wx, cum.T @ wy
+    offset_term = np.zeros((n, n))
+    if model.point_masses and (gx != 0.0 or gy != 0.0):
+        mp = fac[0] * np.array([p.mass for p in model.point_masses], float)
+        d = np.array([p.offset for p in model.point_masses], float)
+        pgx, pgy = mp * (c * gx + s * gy), mp * (-s * gx + c * gy)
+        cx = cx + pgx @ model.point_mass_rows
+        cy = cy + pgy @ model.point_mass_rows
+        ps = model.point_mass_psi
+        psi_p = ps @ q
+        offset_term = -ps.T @ ((d * (pgx * np.cos(psi_p) + pgy * np.sin(psi_p)))[:, None] * ps)
     pa, pe = model.phi_alpha, model.phi_epsilon
     alpha, eps = pa @ q[:na], pe @ q[na:nt]
     *_, fxaa, fxae, fyaa, fyae = _integrands(model.kinematics_kind, alpha, eps)
@@ -329,6 +382,7 @@ def load_stiffness(model, q, theta, t) -> np.ndarray:
     cross = pa.T @ ((cx * fxae + cy * fyae)[:, None] * pe)
     dq[:na, na:nt] = cross
     dq[na:nt, :na] = cross.T
+    dq += offset_term
     if frame == "follower" and (f1 != 0.0 or f2 != 0.0):
         dfx, dfy = _rotate(math.cos(psi), math.sin(psi), -f2, f1)     # dF_f/dpsi
         dq += np.outer(model.tip_jacobian(q).T @ np.array([dfx, dfy]), prow)

@@ -752,6 +752,22 @@ def _external(args, t, theta, q, x, y, jx, jy, tip):
         sx += mx
         sy += my
         mom += (x[i] - r0) * my - y[i] * mx
+    npm = args.pm_mass.size
+    if npm != 0 and (gx != 0.0 or gy != 0.0):   # the point masses' centres (samtb.model.loads._point_mass_gravity)
+        px, py, pjx, pjy, _, _, _, _, _, _ = _point_mass_kinematics(args, q, np.zeros(n))
+        for p in range(npm):
+            mx, my = args.pm_mass[p] * gfx, args.pm_mass[p] * gfy
+            for a in range(n):
+                grav[1 + a] += pjx[p, a] * mx + pjy[p, a] * my
+            grav[0] += px[p] * my - py[p] * mx
+            # the datum: the undeformed centre at theta = 0, x0 = r0 + s_p + d (s_p = the row's weights summed)
+            x0 = r0 + args.pm_offset[p]
+            for i in range(m):
+                x0 += args.pm_rows[p, i]
+            v1 += -(px[p] * mx + py[p] * my) + gx * args.pm_mass[p] * x0
+            sx += mx
+            sy += my
+            mom += (px[p] - r0) * my - py[p] * mx
     for k in range(n + 1):
         grav[k] *= fg
     res[0] += fg * sx
