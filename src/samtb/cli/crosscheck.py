@@ -93,6 +93,7 @@ def register(main):
         if case.motion is None or case.simulation is None:
             raise CaseError("motion" if case.motion is None else "simulation", None,
                             "a cross-check needs [motion] and [simulation] tables")
+        _refuse_unmodelled(case)
         out_dir = check_output_directory(directory or Path(f"{case.name}-crosscheck"))
         csv_path = check_output_path(out_dir / "crosscheck.csv")
         png_path = check_output_path(out_dir / "crosscheck.png")
@@ -145,3 +146,22 @@ def register(main):
         click.echo(f"wrote           {csv_path}, {png_path}")
 
     return crosscheck
+
+
+def _refuse_unmodelled(case) -> None:
+    """Refuse what Exudyn's model of the case (samtb.analysis.crosscheck) leaves out, naming the key: a comparison
+    in which one side silently lacks a load, a hinge or damping, or starts from another state, is no check."""
+    from samtb.io.case import CaseError
+    from samtb.solve.integrate import initial_hub_speed
+
+    why = "the Exudyn cross-check does not model it: the two runs would differ by it"
+    if case.loads is not None and case.loads.active:
+        raise CaseError("loads", "[loads]", why)
+    if case.options.root.hinged:
+        raise CaseError("root.kind", case.options.root.kind, why)
+    if case.damping is not None and case.damping.retardation_time > 0:
+        raise CaseError("damping", "[damping]", why)
+    if case.start != "rest" and initial_hub_speed(case.motion) != 0.0:
+        raise CaseError("motion.start", case.start or "steady (the default at this initial speed)",
+                        "Exudyn's beam starts undeformed: give motion.start = \"rest\" to compare like with like")
+

@@ -1,0 +1,38 @@
+"""`samtb crosscheck` refuses what its Exudyn model leaves out (loads, a hinged root, damping, a start in the
+steady state), naming the key, instead of comparing two different problems (exit 2, one line)."""
+
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from samtb.cli import main
+
+pytest.importorskip("exudyn")
+
+KANE = (Path(__file__).resolve().parents[2] / "examples" / "kane.toml").read_text()
+
+
+@pytest.mark.parametrize("extra,key", [
+    ("\n[loads]\ngravity = [0.0, -9.81]\n", "loads"),
+    ("\n[root]\nkind = \"hinged\"\nstiffness = 100.0\n", "root.kind"),
+    ("\n[damping]\nretardation_time = 1e-4\n", "damping"),
+])
+def test_unmodelled_physics_is_refused(tmp_path, extra, key):
+    case = tmp_path / "case.toml"
+    case.write_text(KANE + extra)
+    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / "x"), "--no-refine"])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"samtb: error: {key} = "), res.output
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_steady_start_is_refused(tmp_path):
+    """A constant-speed case starts in its steady state by default; Exudyn's beam starts undeformed."""
+    text = KANE.replace('kind = "spin-up"', 'kind = "constant"')
+    text = "\n".join(ln for ln in text.splitlines() if not ln.strip().startswith("ramp_time"))
+    case = tmp_path / "case.toml"
+    case.write_text(text + "\n")
+    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / "x"), "--no-refine"])
+    assert res.exit_code == 2 and "motion.start" in res.output, res.output
