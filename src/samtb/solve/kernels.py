@@ -395,6 +395,20 @@ def _cumulate(blocks, weights, g):
     return out
 
 
+@njit(cache=True, inline="always")
+def _integrands(kind, a, e):
+    """f_x, f_y of the theory's axial kinematics at one node and their first and second partial derivatives
+    (fx, fy, fx_a, fx_e, fy_a, fy_e, fx_aa, fx_ae, fy_aa, fy_ae): the compiled twin of
+    :func:`samtb.model.equations._integrands`, shared by every kernel that integrates along the beam."""
+    if kind == EXACT:
+        ca, sa = math.cos(a), math.sin(a)
+        st = 1.0 + e
+        return st * ca, st * sa, -st * sa, ca, st * ca, sa, -st * ca, -sa, -st * sa, ca
+    if kind == HYBRID:
+        return 1.0 + e - 0.5 * a * a, a, -a, 1.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0
+    return 1.0 + e, a, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
 @njit(cache=True)
 def _assemble(args, q, qd, theta_dot):
     """Mass matrix, bias and the kinematics they came from: (mass, h, x, y, jx, jy, xd, yd, xc, yc, tip).
@@ -419,17 +433,7 @@ def _assemble(args, q, qd, theta_dot):
         for j in range(ne):
             e += pe[i, j] * q[na + j]
             ed += pe[i, j] * qd[na + j]
-        if kind == EXACT:
-            ca, sa = math.cos(a), math.sin(a)
-            st = 1.0 + e
-            fx, fy, fxa, fxe, fya, fye = st * ca, st * sa, -st * sa, ca, st * ca, sa
-            fxaa, fxae, fyaa, fyae = -st * ca, -sa, -st * sa, ca
-        elif kind == HYBRID:
-            fx, fy, fxa, fxe, fya, fye = 1.0 + e - 0.5 * a * a, a, -a, 1.0, 1.0, 0.0
-            fxaa, fxae, fyaa, fyae = -1.0, 0.0, 0.0, 0.0
-        else:
-            fx, fy, fxa, fxe, fya, fye = 1.0 + e, a, 0.0, 1.0, 1.0, 0.0
-            fxaa, fxae, fyaa, fyae = 0.0, 0.0, 0.0, 0.0
+        fx, fy, fxa, fxe, fya, fye, fxaa, fxae, fyaa, fyae = _integrands(kind, a, e)
         g[i, 0] = fx
         g[i, 1] = fy
         g[i, 2] = (fxaa * ad + 2.0 * fxae * ed) * ad
@@ -534,17 +538,7 @@ def _point_mass_kinematics(args, q, qd):
         for j in range(ne):
             e += pe[i, j] * q[na + j]
             ed += pe[i, j] * qd[na + j]
-        if kind == EXACT:
-            ca, sa = math.cos(a), math.sin(a)
-            st = 1.0 + e
-            fx, fy, fxa, fxe, fya, fye = st * ca, st * sa, -st * sa, ca, st * ca, sa
-            fxaa, fxae, fyaa, fyae = -st * ca, -sa, -st * sa, ca
-        elif kind == HYBRID:
-            fx, fy, fxa, fxe, fya, fye = 1.0 + e - 0.5 * a * a, a, -a, 1.0, 1.0, 0.0
-            fxaa, fxae, fyaa, fyae = -1.0, 0.0, 0.0, 0.0
-        else:
-            fx, fy, fxa, fxe, fya, fye = 1.0 + e, a, 0.0, 1.0, 1.0, 0.0
-            fxaa, fxae, fyaa, fyae = 0.0, 0.0, 0.0, 0.0
+        fx, fy, fxa, fxe, fya, fye, fxaa, fxae, fyaa, fyae = _integrands(kind, a, e)
         for p in range(npm):
             r = rows[p, i]
             if r == 0.0:     # a node beyond s_p
@@ -703,13 +697,7 @@ def _tip_jacobian(args, q):
             a += pa[i, j] * q[j]
         for j in range(ne):
             e += pe[i, j] * q[na + j]
-        if kind == EXACT:
-            ca, sa = math.cos(a), math.sin(a)
-            fxa, fxe, fya, fye = -(1.0 + e) * sa, ca, (1.0 + e) * ca, sa
-        elif kind == HYBRID:
-            fxa, fxe, fya, fye = -a, 1.0, 1.0, 0.0
-        else:
-            fxa, fxe, fya, fye = 0.0, 1.0, 1.0, 0.0
+        _, _, fxa, fxe, fya, fye, _, _, _, _ = _integrands(kind, a, e)
         for j in range(na):
             out[0, j] += w * fxa * pa[i, j]
             out[1, j] += w * fya * pa[i, j]
