@@ -188,8 +188,31 @@ class ConstantSpeed:
         return constant_speed_law(self.omega, self.angle, t)
 
 
+class _SlewProfile:
+    """What a slew and a PD reference share: the ``profile``, ``accel_fraction`` and ``shaper`` fields' checks
+    and the profile's code and accelerating fraction as :func:`slew_law` takes them."""
+
+    def _check_profile(self) -> None:
+        if self.profile not in SLEW_PROFILES:
+            raise ValueError(f"profile must be one of {tuple(SLEW_PROFILES)}, got {self.profile!r}")
+        if not 0.0 < self.accel_fraction <= 0.5:
+            raise ValueError(f"accel_fraction must be in (0, 0.5], got {self.accel_fraction!r}")
+        if self.shaper is not None and not isinstance(self.shaper, Shaper):
+            raise ValueError(f"shaper must be a samtb.model.shaping.Shaper or None, got {self.shaper!r}")
+
+    @property
+    def code(self) -> int:
+        """The profile's code for :func:`slew_law`."""
+        return SLEW_PROFILES[self.profile]
+
+    @property
+    def fraction(self) -> float:
+        """The accelerating fraction f of the slew time (1/2 for bang-bang; unused for cycloidal)."""
+        return 0.5 if self.profile == "bang-bang" else float(self.accel_fraction)
+
+
 @dataclass(frozen=True)
-class Slew:
+class Slew(_SlewProfile):
     """Rest-to-rest slew by ``angle`` [rad] in ``slew_time`` [s] from ``start_time`` [s] (module docstring).
 
     ``profile``: ``"cycloidal"`` (θ̈ continuous), ``"bang-bang"`` (±constant acceleration halves) or
@@ -215,22 +238,7 @@ class Slew:
             raise ValueError(f"slew_time must be a finite number > 0, got {self.slew_time!r}")
         if not math.isfinite(self.start_time) or self.start_time < 0:
             raise ValueError(f"start_time must be a finite number >= 0, got {self.start_time!r}")
-        if self.profile not in SLEW_PROFILES:
-            raise ValueError(f"profile must be one of {tuple(SLEW_PROFILES)}, got {self.profile!r}")
-        if not 0.0 < self.accel_fraction <= 0.5:
-            raise ValueError(f"accel_fraction must be in (0, 0.5], got {self.accel_fraction!r}")
-        if self.shaper is not None and not isinstance(self.shaper, Shaper):
-            raise ValueError(f"shaper must be a samtb.model.shaping.Shaper or None, got {self.shaper!r}")
-
-    @property
-    def code(self) -> int:
-        """The profile's code for :func:`slew_law`."""
-        return SLEW_PROFILES[self.profile]
-
-    @property
-    def fraction(self) -> float:
-        """The accelerating fraction f of the slew time (1/2 for bang-bang; unused for cycloidal)."""
-        return 0.5 if self.profile == "bang-bang" else float(self.accel_fraction)
+        self._check_profile()
 
     @property
     def breakpoints(self) -> tuple[float, ...]:
@@ -375,7 +383,7 @@ class _TorqueTable:
 
 
 @dataclass(frozen=True)
-class PDHub(FreeHub):
+class PDHub(FreeHub, _SlewProfile):
     r"""A free hub driven by the PD/PID law :func:`pd_law` towards ``target`` [rad] (docs/control.md).
 
     Gains ``kp`` [N m/rad], ``kd`` [N m s/rad], ``ki`` [N m/(rad s)] (``ki`` > 0 appends the integral of the
@@ -407,24 +415,9 @@ class PDHub(FreeHub):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         if not self.torque_limit > 0:      # inf allowed: no saturation
             raise ValueError(f"torque_limit must be > 0, got {self.torque_limit!r}")
-        if self.profile not in SLEW_PROFILES:
-            raise ValueError(f"profile must be one of {tuple(SLEW_PROFILES)}, got {self.profile!r}")
-        if not 0.0 < self.accel_fraction <= 0.5:
-            raise ValueError(f"accel_fraction must be in (0, 0.5], got {self.accel_fraction!r}")
-        if self.shaper is not None and not isinstance(self.shaper, Shaper):
-            raise ValueError(f"shaper must be a samtb.model.shaping.Shaper or None, got {self.shaper!r}")
+        self._check_profile()
         if self.shaper is not None and self.slew_time == 0.0:
             raise ValueError("a shaper needs slew_time > 0 (a shaped step is not a rest-to-rest reference)")
-
-    @property
-    def code(self) -> int:
-        """The reference profile's code for :func:`slew_law`."""
-        return SLEW_PROFILES[self.profile]
-
-    @property
-    def fraction(self) -> float:
-        """The accelerating fraction f of the reference (1/2 for bang-bang)."""
-        return 0.5 if self.profile == "bang-bang" else float(self.accel_fraction)
 
     @property
     def impulses(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
