@@ -3,6 +3,7 @@
 Run:  python benchmarks/bench_exudyn_curve.py            (full grid, ~10-15 min on an idle 2-core machine)
       python benchmarks/bench_exudyn_curve.py --quick    (~2 min: small grids, 1 repeat)
 Options: --cases kane4,kane10,wedge  --repeats N  --out DIR (CSV) --plot PATH (PNG)  --replot CSV (plot only)
+         --run-cap S (skip Exudyn runs predicted longer than S seconds; default RUN_CAP)
          --make-reference (recompute the reference cache benchmarks/exudyn_curve_reference.csv and stop)
 
 Cases (all 30 s simulated, output every 10 ms, the undeformed beam at rest at t = 0):
@@ -43,7 +44,7 @@ in that order so that each element carries its own element-averaged properties (
 
 Grids: samtb over modes x rtol (:data:`SAMTB_FULL`); Exudyn over (elements, step) pairs along its efficient
 frontier (:data:`EXUDYN_FULL`, :data:`EXUDYN_WEDGE`), run in order of work (nodes x steps); a configuration
-predicted (from the largest seconds per node-step seen) to cost more than :data:`SKIP_FACTOR` times the cheapest
+predicted (from the seconds per node-step of the largest run so far) to cost more than :data:`SKIP_FACTOR` times the cheapest
 one of its element that reached 1e-4, or more than :data:`RUN_CAP`, is skipped (printed as skipped).
 
 Outputs: ``<out>/exudyn_curve.csv`` (every configuration), ``<plot>`` (error vs wall time, log-log, Pareto
@@ -331,7 +332,7 @@ def reference_report(case: Case, ref_data, log):
     return ref, v_samtb, info
 
 
-def run_case(case: Case, grid, repeats: int, ref_data, log):
+def run_case(case: Case, grid, repeats: int, ref_data, log, run_cap: float = RUN_CAP):
     t_out = output_times(DURATION, OUTPUT_STEP)
     log(f"\n== {case.label}")
     ref, v_samtb_ref, info = reference_report(case, ref_data, log)
@@ -351,19 +352,19 @@ def run_case(case: Case, grid, repeats: int, ref_data, log):
             f"  error {row['error']:.2e}")
     for order in ("linear", "quadratic"):
         best = math.inf         # the cheapest wall of this element reaching the finest level
-        rate = 0.0              # [s per node-step] the largest seen, to predict a configuration's wall
+        rate = 0.0              # [s per node-step] of the largest run so far, to predict a configuration's wall
         for ne, dt in sorted(grid[order], key=lambda c: work(order, *c)):
             predicted = rate * work(order, ne, dt)
-            if predicted > min(RUN_CAP, SKIP_FACTOR * best):
+            if predicted > min(run_cap, SKIP_FACTOR * best):
                 log(f"  exudyn {order:9s} {ne:3d} el {dt * 1e3:5.2g} ms: skipped (predicted {predicted:.1f} s > "
-                    f"{'the cap' if predicted > RUN_CAP else f'{SKIP_FACTOR:g}x the cheapest at {LEVELS[-1]:g}'})")
+                    f"{'the cap' if predicted > run_cap else f'{SKIP_FACTOR:g}x the cheapest at {LEVELS[-1]:g}'})")
                 continue
             res = [exudyn_run(case, ne, dt, order, t_out)]
             if res[0][1] < LONG_RUN:    # a run longer than LONG_RUN is timed once (its noise is small)
                 res += [exudyn_run(case, ne, dt, order, t_out) for _ in range(repeats - 1)]
             v = res[-1][0]
             wall = statistics.median(r[1] for r in res)
-            rate = max(rate, wall / work(order, ne, dt))
+            rate = wall / work(order, ne, dt)   # runs go by work: the last is the largest, the least overhead-biased
             err = error(v, ref, win) if v is not None else math.inf
             if err <= LEVELS[-1]:
                 best = min(best, wall)
@@ -480,6 +481,8 @@ def main():
     parser.add_argument("--plot", default=str(ROOT / "docs" / "benchmarks" / "accuracy_cost.png"))
     parser.add_argument("--replot", metavar="CSV", help="only redraw the plot from a CSV this script wrote")
     parser.add_argument("--reference", default=str(REFERENCE_FILE), help="the reference histories (cache)")
+    parser.add_argument("--run-cap", type=float, default=RUN_CAP,
+                        help=f"[s] skip an Exudyn run predicted to take longer (default {RUN_CAP:g})")
     parser.add_argument("--make-reference", action="store_true",
                         help="(re)compute the reference histories of --cases into --reference and stop")
     args = parser.parse_args()
@@ -508,7 +511,7 @@ def main():
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for key in keys:
-        rows, info[key] = run_case(all_cases[key], grids(args.quick, key), repeats, ref_data, log)
+        rows, info[key] = run_case(all_cases[key], grids(args.quick, key), repeats, ref_data, log, args.run_cap)
         all_rows += rows
         columns = list(all_rows[0])     # written after every case: a stopped run keeps the finished cases
         write_csv(out / "exudyn_curve.csv", columns, [[r[k] for k in columns] for r in all_rows],
