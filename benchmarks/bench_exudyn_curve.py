@@ -1,6 +1,6 @@
 """Accuracy–cost curves: samtb against Exudyn's linear AND quadratic geometrically exact 2D beam elements.
 
-Run:  python benchmarks/bench_exudyn_curve.py            (full grid, ~10-15 min on an idle 2-core machine)
+Run:  python benchmarks/bench_exudyn_curve.py            (full grid, ~12-15 min on an idle 2-core machine)
       python benchmarks/bench_exudyn_curve.py --quick    (~2 min: small grids, 1 repeat)
 Options: --cases kane4,kane10,wedge  --repeats N  --out DIR (CSV) --plot PATH (PNG)  --replot CSV (plot only)
          --run-cap S (skip Exudyn runs predicted longer than S seconds; default RUN_CAP)
