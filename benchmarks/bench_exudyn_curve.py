@@ -197,12 +197,14 @@ RUN_CAP = 120.0     # [s] and any predicted to take longer than this (idle; the 
 
 
 def grids(quick: bool, key: str = "kane4"):
+    """The configurations of case ``key``: the full grid, or the quick one (a few points on each side)."""
+    if quick and key == "wedge":
+        return {"samtb": [(m, r) for m in (3, 5, 8) for r in (1e-4, 1e-6, 1e-7)],
+                "linear": [(32, 2e-3), (64, 2e-3)], "quadratic": [(8, 2e-3), (16, 2e-3), (32, 2e-3), (64, 2e-3)]}
     if quick:
         return {"samtb": [(m, r) for m in (3, 5, 8) for r in (1e-3, 1e-4, 1e-6)],
                 "linear": [(e, s) for e in (8, 32) for s in (4e-3, 2e-3)],
-                "quadratic": [(e, s) for e in (2, 4, 8) for s in (4e-3, 2e-3)] + [(4, 1e-3)]} if key != "wedge" else {
-                "samtb": [(m, r) for m in (3, 5, 8) for r in (1e-4, 1e-6, 1e-7)],
-                "linear": [(32, 2e-3), (64, 2e-3)], "quadratic": [(8, 2e-3), (16, 2e-3), (32, 2e-3), (64, 2e-3)]}
+                "quadratic": [(e, s) for e in (2, 4, 8) for s in (4e-3, 2e-3)] + [(4, 1e-3)]}
     exu = EXUDYN_WEDGE if key == "wedge" else EXUDYN_FULL
     return {"samtb": SAMTB_FULL, **exu}
 
