@@ -22,6 +22,18 @@ from samtb.cli.common import (EXIT_FAILED, Progress, check_output_path, fail, gu
 def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_plot: bool, quiet: bool):
     """Simulate CASE_FILE (TOML) and write the histories (CSV or NetCDF) and a PNG of the tip deformation."""
     interrupt_on_terminate()   # SIGTERM ends the run like Ctrl-C: partial result, exit 143
+    from samtb.io.plot_worker import TipPlotter
+
+    # the PNG's process imports matplotlib now, on the other core, while this one imports the solver and
+    # simulates (docs/benchmarks.md, "First run and start-up"); ended below however the command ends
+    plotter = TipPlotter(None) if no_plot else TipPlotter.start()
+    try:
+        _simulate(case_file, output, plot_path, no_plot, quiet, plotter)
+    finally:
+        plotter.close()
+
+
+def _simulate(case_file, output, plot_path, no_plot, quiet, plotter):
     from samtb.api import simulate as run
     from samtb.common.errors import SimulationInterrupted
     from samtb.io.case import CaseError, load_case
@@ -90,9 +102,7 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
     result.save(output)
     _remove_older([partial], "the partial result of an earlier failed run")
     if not no_plot:
-        from samtb.io.plotting import plot_tip
-
-        plot_tip(result, plot_path)
+        plotter.plot(result, plot_path)
     if not quiet:
         i = int(abs(result.v_tip).argmax())
         s = result.stats

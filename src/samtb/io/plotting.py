@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from samtb.common.files import atomic_write
-from samtb.solve.results import SimulationResult
 
-__all__ = ["plot_tip", "plot_campbell", "plot_bode", "plot_refinement", "figure", "save_figure"]
+if TYPE_CHECKING:   # not at run time: the plot worker (samtb.io.plot_worker) draws without the model's imports
+    from samtb.solve.results import SimulationResult
+
+__all__ = ["plot_tip", "tip_data", "draw_tip", "plot_campbell", "plot_bode", "plot_refinement", "figure", "save_figure"]
 
 
 def figure(*args, **kwargs):
@@ -31,19 +34,31 @@ def save_figure(fig, path, dpi: int = 120, tight: bool = True) -> Path:
 
 def plot_tip(result: SimulationResult, path, title: str | None = None) -> Path:
     """Tip deflection v_tip and axial deformation u_tip (floating frame) against time, as a PNG."""
+    return draw_tip(path=path, **tip_data(result, title))
+
+
+def tip_data(result: SimulationResult, title: str | None = None) -> dict:
+    """What :func:`plot_tip` draws of ``result``: the keyword arguments of :func:`draw_tip` but ``path``
+    (plain arrays and a string, so that the plot worker can be sent them)."""
+    opts = result.model.options
+    return {"t": result.t, "v_tip": result.v_tip, "u_tip": result.u_tip,
+            "title": title or f"{result.metadata.get('case', 'samtb')}: {opts.theory}, {opts.modes} modes, {opts.basis} basis"}
+
+
+def draw_tip(t, v_tip, u_tip, title: str, path) -> Path:
+    """The PNG of :func:`plot_tip` from the histories: time [s], tip deformations v_tip, u_tip [m]."""
     fig = figure(figsize=(7.0, 5.0))
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    ax1.plot(result.t, result.v_tip * 1e3, lw=1.2)
+    ax1.plot(t, v_tip * 1e3, lw=1.2)
     # short labels: the long names ran from one panel into the other at this size (issue 13)
     ax1.set_ylabel("tip transverse $v$ [mm]")
     ax1.grid(alpha=0.3)
-    ax2.plot(result.t, result.u_tip * 1e3, lw=1.2, color="C1")
+    ax2.plot(t, u_tip * 1e3, lw=1.2, color="C1")
     ax2.set_ylabel("tip axial $u$ [mm]")
     fig.align_ylabels((ax1, ax2))
     ax2.set_xlabel("time $t$ [s]")
     ax2.grid(alpha=0.3)
-    opts = result.model.options
-    ax1.set_title(title or f"{result.metadata.get('case', 'samtb')}: {opts.theory}, {opts.modes} modes, {opts.basis} basis")
+    ax1.set_title(title)
     # fixed margins that hold the labels, instead of a tight bounding box: one drawing instead of two,
     # ~30 % of the PNG's time (docs/benchmarks.md, "First run and start-up")
     fig.subplots_adjust(left=0.12, right=0.97, bottom=0.1, top=0.93, hspace=0.12)
