@@ -55,7 +55,7 @@ class TipPlotter:
         try:
             process = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                        stderr=subprocess.DEVNULL, close_fds=True)
-        except (OSError, ValueError):
+        except (OSError, ValueError, TypeError):   # no executable (an embedded interpreter), no process left
             return cls(None)
         return cls(process)
 
