@@ -56,6 +56,11 @@ from samtb.solve.control import StatefulController
 
 HERE = Path(__file__).resolve().parent
 CASE = HERE / "slew.toml"
+#: modes per field of the arm: the design model. The regulator and the observer act on EVERY bending mode of
+#: the plant (no unmodelled mode to spill over), and the checks compare the nonlinear run with the linear loop
+#: of the same model, so the size is part of the design, set here rather than taken from slew.toml (whose
+#: default, "auto", takes 6 modes for its converged slew)
+CASE_MODES = 3
 SMALL = 0.1                # rad: the small slew (and SMALL / 2): the nonlinear remainder ~ a^2 well above the
                            # time integration's floor (~3e-8 relative at rtol 1e-7, ~3e-7 at 1e-6)
 LARGE = np.pi / 2          # rad: 90 degrees
@@ -120,7 +125,9 @@ def reference(t, angle: float, slew_time: float = SLEW_TIME):
 def design(case_file=CASE) -> Design:
     import control
 
-    case = samtb.load_case(case_file)
+    data = samtb.io.case.read_toml(case_file)
+    data["model"]["modes"] = CASE_MODES
+    case = samtb.case_from_dict(data, name=Path(case_file).stem, base_dir=Path(case_file).parent)
     reg = samtb.linearise(case, about="rest", modes=REGULATOR_MODES)
     obs = samtb.linearise(case, about="rest", modes=OBSERVER_MODES)
     full = samtb.linearise(case, about="rest")
@@ -177,6 +184,7 @@ def closed_loop_poles(d: Design) -> np.ndarray:
 def compare(d: Design, target: float, duration: float = DURATION, output_step: float = 0.005, rtol: float = 1e-7):
     """Nonlinear run (hook) and linear prediction of a slew to ``target``: (t, nonlinear, linear)."""
     data = samtb.io.case.read_toml(CASE)
+    data["model"]["modes"] = CASE_MODES
     data["motion"] = {"kind": "free"}          # the hub at rest at 0, driven by the controller alone
     data["simulation"].update(duration=duration, output_step=output_step, rtol=rtol)
     case = samtb.case_from_dict(data, name="lqr_slew", base_dir=CASE.parent)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -38,7 +38,7 @@ from samtb.solve.integrate import SimulationError, Tolerances, simulate_model
 __all__ = [
     "AGREE", "CLEAR", "CONVERGED", "RunSpec", "Curve", "Claim", "Table", "Panel", "Study", "StudyOptions",
     "run", "max_rel_diff", "peak", "kane_beam", "wedge_beam", "ALUMINIUM", "CERAMIC", "Recorder",
-    "Crosscheck", "exudyn_crosscheck", "crosscheck_table", "fmt", "pct",
+    "Crosscheck", "exudyn_crosscheck", "crosscheck_table", "fmt", "pct", "converged_modes",
 ]
 
 AGREE = 0.01
@@ -273,6 +273,33 @@ def run(spec: RunSpec, output_step: float, tolerances: Tolerances = Tolerances()
         result = result.head(good)
     return Curve(spec.key, spec.label, np.asarray(result.t), np.asarray(result.v_tip), np.asarray(result.u_tip),
                  params, status, message, time.perf_counter() - start, result.stats.steps)
+
+
+#: the choices of :func:`converged_modes` made in this process (eigen-analyses only, but a figure asks for the
+#: same model many times: once per comparison model and again in the tests)
+_CONVERGED: dict = {}
+
+
+def converged_modes(beam: Beam, hub: Hub, options: ModelOptions, motion, duration: float, output_step: float):
+    """The automatic choice of modes (``[model] modes = "auto"``, default accuracy 1e-4; docs/model.md §8.5) for a run.
+
+    :func:`samtb.analysis.convergence.choose_modes` on ``build_model(beam, hub, options)`` at the motion's peak
+    speed over ``duration``, with the cutoff of its time scale and the phase check over ``duration``: the size
+    whose estimated error of the tip response (frequencies, quasi-static share, accumulated phase) is below
+    the accuracy. Returns the :class:`~samtb.analysis.convergence.ModeChoice` (``.modes``, ``.response_error``);
+    cached per process on its inputs. Every reproduced figure runs on this choice unless it reproduces the
+    paper's own choice of modes (Fig. 7's 3, 5 and 10, Fig. 3's 3 sine modes; issue 14 item 4).
+    """
+    import pickle
+
+    from samtb.analysis.convergence import AutoModes, choose_modes, motion_time_scale, peak_speed, smooth_model
+
+    key = pickle.dumps((beam, hub, replace(options, modes=1), motion, float(duration), float(output_step)), protocol=4)
+    if key not in _CONVERGED:
+        _CONVERGED[key] = choose_modes(lambda o: build_model(beam, hub, o), options, peak_speed(motion, duration),
+                                       motion_time_scale(motion, output_step), AutoModes(), float(duration),
+                                       smooth=smooth_model(beam))
+    return _CONVERGED[key]
 
 
 def max_rel_diff(a: Curve, b: Curve, quantity: str = "v_tip") -> float:

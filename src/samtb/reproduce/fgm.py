@@ -51,7 +51,9 @@ __all__ = ["fig5", "fig6", "fig7", "fig8", "fig9", "SECTIONS_FIG5", "SECTIONS_FI
 OMEGA = 6.0
 RAMP_TIME = 15.0
 DURATION = 30.0
-#: modes per field (default basis); converged to < 1e-4 of the peak on these wedges (checked in fig5)
+#: modes per field (default basis); converged to < 1e-4 of the peak on these wedges (checked in fig5): at least
+#: the automatic choice (docs/model.md §8.5, accuracy 1e-4) of every wedge, motion and model the FGM figures run
+#: (4 to 8 modes; tests/reproduce/test_reproduce_converged.py), so one size serves every figure (issue 14 item 4)
 MODES = 8
 SECTIONS_FIG5 = {1: (4.601e-4, 2.031e-7), 2: (3.255e-3, 2.768e-5)}
 SECTIONS_FIG8 = {1: (4.601e-4, 2.031e-7), 2: (3.225e-4, 1.873e-7), 3: (2.103e-4, 1.030e-7), 4: (1.313e-4, 8.376e-8)}

@@ -10,10 +10,12 @@ and so the model is correct.
 :func:`fig3` computes, at every speed,
 
 * SAMTB (``theory = "timoshenko"``, default basis) with the number of modes
-  chosen by a convergence scan (5, 8, 12, 16, 20, 24 modes until the history
-  changes by less than :data:`~samtb.reproduce.common.CONVERGED` of its peak;
-  the root boundary layer of width :math:`\sqrt{EI/N}` at ω0 = 50 rad/s needs
-  about 16–20 — docs/model.md §8);
+  of ``[model] modes = "auto"`` at accuracy 1e-4
+  (:func:`~samtb.reproduce.common.converged_modes`, docs/model.md §8.5: 6, 6,
+  6, 8, 10, 16 modes; the root boundary layer of width :math:`\sqrt{EI/N}` at
+  ω0 = 50 rad/s needs 16 — docs/model.md §8); a full run adds the former
+  convergence scan (5, 8, 12, 16, 20, 24 modes until the history changes by
+  less than :data:`~samtb.reproduce.common.CONVERGED` of its peak) as evidence;
 * the paper's own setting, 3 modes of its sine basis (eq. 8);
 * the Euler–Bernoulli slope-angle model (γ ≡ 0; shear effect);
 * ref. [9]'s first-order approximate coupling model in hybrid coordinates, in
@@ -46,8 +48,8 @@ from samtb.model.beam import Hub
 from samtb.model.equations import ModelOptions, build_model
 from samtb.model.motion import SpinUp
 from samtb.reproduce.common import (
-    AGREE, CONVERGED, Claim, Curve, Panel, Recorder, RunSpec, Study, StudyOptions, Table, crosscheck_table,
-    exudyn_crosscheck, kane_beam, max_rel_diff, run,
+    AGREE, CONVERGED, Claim, Curve, Panel, Recorder, RunSpec, Study, StudyOptions, Table, converged_modes,
+    crosscheck_table, exudyn_crosscheck, kane_beam, max_rel_diff, run,
 )
 from samtb.reproduce.texts import texts
 from samtb.solve.integrate import response_scales
@@ -59,7 +61,9 @@ RAMP_TIME = 15.0
 #: 0–30 s: the ramp and as long again at constant speed (Kane et al.'s and ref. [9]'s time axis).
 DURATION = 30.0
 MODE_LADDER = (5, 8, 12, 16, 20, 24)
-#: modes used without the convergence scan (``quick``): what the scan picks at tolerance CONVERGED
+#: the sizes the former convergence scan picked (change of the history to the next size < CONVERGED = 1e-3);
+#: the figure now runs on the automatic choice at accuracy 1e-4 (:func:`~samtb.reproduce.common.converged_modes`:
+#: 6, 6, 6, 8, 10, 16 modes at these speeds), kept for reference
 QUICK_MODES = {0.6: 5, 2.0: 5, 4.0: 5, 8.0: 8, 20.0: 12, 50.0: 20}
 CROSSCHECK_SPEEDS = (4.0, 50.0)
 #: modes of the first-order (linearised) model of ref. [9]: its peak is converged (8 vs 12: < 1e-8 at 50 rad/s)
@@ -178,27 +182,32 @@ def fig3(options: StudyOptions = StudyOptions(), progress=None, speeds=SPEEDS) -
                                                                   rotary_inertia=rotary),
                        SpinUp(w, RAMP_TIME), DURATION, params={"omega0": w})
 
-    # --------------------------------------------------------------- SAMTB, modes by convergence
+    # ------------------------------------------- SAMTB, modes by the automatic choice (docs/model.md §8.5)
+    # The paper's own choice (3 sine modes) is shown beside it (paper3); every other model runs on the size
+    # `[model] modes = "auto"` gives SAMTB at that speed (estimated error of the tip response <= 1e-4), so every
+    # reproduced number is converged (issue 14 item 4). A full run keeps the convergence scan as evidence.
     conv_rows, chosen = [], {}
     for w in speeds:
+        choice = converged_modes(beam, Hub(), ModelOptions(theory="timoshenko", modes=5), SpinUp(w, RAMP_TIME),
+                                 DURATION, options.step)
+        chosen[w] = choice.modes
+        auto = rec.run(spec("samtb", f"SAMTB ω0 = {w:g}, {choice.modes} modes", w, modes=choice.modes))
         if options.quick:
-            m = QUICK_MODES.get(w, 5)
-            rec.run(spec("samtb", f"SAMTB ω0 = {w:g}, {m} modes", w, modes=m))
-            chosen[w] = m
             continue
+        # the refinement study: the ladder until the history changes by < CONVERGED; the figure does not use its
+        # sizes, the table compares the automatic choice with its last (finest) run
         previous = None
         for m in MODE_LADDER:
-            c = run(spec("samtb", f"SAMTB ω0 = {w:g}, {m} modes", w, modes=m), options.step)
+            c = run(spec("scan", f"SAMTB ω0 = {w:g}, {m} modes", w, modes=m), options.step)
             change = max_rel_diff(c, previous) if previous is not None else math.nan
             conv_rows.append({"omega0": w, "modes": m, "peak_v": c.peak_v, "change_vs_previous": change,
-                              "wall_time": c.wall_time})
+                              "wall_time": c.wall_time, "auto_modes": choice.modes,
+                              "auto_vs_this": max_rel_diff(auto, c)})
             rec.say(f"SAMTB ω0 = {w:g}, {m} modes: {c.wall_time:.1f} s, "
                     + (f"change {change:.2g}" if previous is not None else "first of the mode ladder"))
             previous = c
             if change <= CONVERGED:
                 break
-        chosen[w] = m
-        study.add(previous)
     for w in speeds:
         m = chosen[w]
         rec.run(spec("paper3", f"SAMTB, paper basis, 3 modes (ω0 = {w:g})", w, modes=3, basis="paper"))
