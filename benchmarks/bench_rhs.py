@@ -13,7 +13,13 @@ no rotary inertia, default basis and quadrature):
    compiled loop can reach), and at the DGEMM rate of numpy's BLAS (``dgemm_rate``, the machine's peak; no small kernel
    reaches it). Both rates are measured in this run.
 3. The derived outputs (``kernels.outputs``: torque, root loads, energies at the 3001 output times) as a share
-   of ``simulate_model`` (model built before; compilation excluded by a warm-up run).
+   of ``simulate_model`` (model built before; compilation excluded by a warm-up run), at rtol 1e-4 and 1e-6.
+
+Every time is taken twice: wall time (``perf_counter``) and CPU time (``thread_time`` for the single-threaded
+compiled loops, ``process_time`` for a run, whose integration runs in a worker thread). On a machine shared with
+other jobs the wall times grow with the load (a preempted loop keeps its clock running) while the CPU times stay
+near the idle wall times: the ratios to the bound use the CPU times, which measure what this script says under
+load too.
 """
 
 from __future__ import annotations
@@ -38,6 +44,13 @@ BEAM = Beam(8.0, TaperedSection(7.297e-5, 8.219e-9), Homogeneous(2767.0, 6.895e1
 MOTION = SpinUp(4.0, 15.0)
 MODES = (3, 5, 8, 10)
 TRIG = 20        # flops charged for one cos + sin pair (the libm calls cost more; generous to the bound)
+
+
+def _timed(fn, *a):
+    """(wall, CPU) seconds of ``fn(*a)``; CPU = this thread's (compiled loops run in it)."""
+    w, c = time.perf_counter(), time.thread_time()
+    fn(*a)
+    return time.perf_counter() - w, time.thread_time() - c
 
 
 @njit
@@ -66,11 +79,7 @@ def numba_dot_rate() -> float:
     a, b = np.ones(512), np.ones(512)
     _dot_loop(a, b, 10)
     reps = 200_000
-    best = np.inf
-    for _ in range(5):
-        t = time.perf_counter()
-        _dot_loop(a, b, reps)
-        best = min(best, time.perf_counter() - t)
+    best = min(_timed(_dot_loop, a, b, reps)[1] for _ in range(5))   # CPU time, as the right-hand sides
     return 2 * a.size * reps / best / 1e9
 
 
@@ -115,32 +124,38 @@ def rhs_table(reps: int):
         args = kernels.pack(model, MOTION)
         y = 1e-3 * np.ones(2 * model.n)
         _rhs_loop(1.0, y, args, 10)           # compile (first size only) and warm up
-        walls = []
+        walls, cpus = [], []
         for _ in range(5):
-            t = time.perf_counter()
-            _rhs_loop(1.0, y, args, reps)
-            walls.append((time.perf_counter() - t) / reps)
-        rows.append((modes, model.n, model.node_mass.size, min(walls), statistics.median(walls), rhs_flops(model, args)))
+            wall, cpu = _timed(_rhs_loop, 1.0, y, args, reps)
+            walls.append(wall / reps)
+            cpus.append(cpu / reps)
+        rows.append((modes, model.n, model.node_mass.size, min(cpus), statistics.median(cpus), min(walls),
+                     rhs_flops(model, args)))
     return rows
 
 
-def outputs_share(repeats: int):
-    """(solve, outputs, total) wall times [s] of examples/kane.toml's run (5 modes, rtol 1e-6), medians."""
-    from samtb.solve.integrate import _outputs
+def outputs_share(repeats: int, rtol: float = 1e-6):
+    """(solve wall, outputs, total, outputs CPU, total CPU) times [s] of examples/kane.toml's run (5 modes,
+    30 s, 0.01 s output step) at ``rtol``, medians, and the sample count; CPU = the process's."""
+    from samtb.solve.integrate import Tolerances, _outputs
 
     model = build_model(BEAM, Hub(), ModelOptions(modes=5))
-    simulate_model(model, MOTION, 30.0, 0.01)             # warm-up
-    solve, outs, total = [], [], []
+    tol = Tolerances(rtol=rtol)
+    simulate_model(model, MOTION, 30.0, 0.01, tolerances=tol)             # warm-up
+    solve, outs, total, outs_cpu, total_cpu = [], [], [], [], []
     for _ in range(repeats):
-        t = time.perf_counter()
-        r = simulate_model(model, MOTION, 30.0, 0.01)
+        t, c = time.perf_counter(), time.process_time()
+        r = simulate_model(model, MOTION, 30.0, 0.01, tolerances=tol)
         total.append(time.perf_counter() - t)
+        total_cpu.append(time.process_time() - c)
         solve.append(r.stats.wall_time)
         states = np.hstack([r.q, r.q_dot])
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         _outputs(model, MOTION, r.t, states)
         outs.append(time.perf_counter() - t)
-    return statistics.median(solve), statistics.median(outs), statistics.median(total), r.t.size
+        outs_cpu.append(time.process_time() - c)
+    med = statistics.median
+    return med(solve), med(outs), med(total), med(outs_cpu), med(total_cpu), r.t.size
 
 
 def main():
@@ -152,16 +167,20 @@ def main():
     dot, gemm = numba_dot_rate(), dgemm_rate()
     print(f"measured rates: compiled dot loop {dot:.2f} GFLOP/s, numpy DGEMM {gemm:.1f} GFLOP/s")
     rows = rhs_table(reps)
-    print(f"\n1. One kernels.rhs call from a compiled loop ({reps} calls, best / median of 5)")
-    print(f"{'modes':>5s} {'coords':>6s} {'nodes':>5s} {'best [us]':>9s} {'median':>7s} {'flops':>7s} "
+    print(f"\n1. One kernels.rhs call from a compiled loop ({reps} calls, CPU time best / median of 5; wall best)")
+    print(f"{'modes':>5s} {'coords':>6s} {'nodes':>5s} {'best [us]':>9s} {'median':>7s} {'wall':>7s} {'flops':>7s} "
           f"{'dot bound':>9s} {'ratio':>5s} {'DGEMM bound':>11s} {'ratio':>5s}")
-    for modes, n, m, best, med, fl in rows:
+    for modes, n, m, best, med, wall, fl in rows:
         b1, b2 = fl / dot / 1e3, fl / gemm / 1e3
-        print(f"{modes:5d} {n:6d} {m:5d} {best * 1e6:9.2f} {med * 1e6:7.2f} {fl:7d} {b1:7.2f}us {best * 1e6 / b1:5.1f}"
-              f" {b2:9.2f}us {best * 1e6 / b2:5.1f}")
-    solve, outs, total, samples = outputs_share(3 if args.quick else 7)
-    print(f"\n2. Kane 5 modes, rtol 1e-6, 30 s: simulate_model {total:.4f} s, of which the integration {solve:.4f} s, "
-          f"the derived outputs at {samples} samples {outs:.4f} s = {100 * outs / total:.1f} % of the run")
+        print(f"{modes:5d} {n:6d} {m:5d} {best * 1e6:9.2f} {med * 1e6:7.2f} {wall * 1e6:7.2f} {fl:7d} {b1:7.2f}us "
+              f"{best * 1e6 / b1:5.1f} {b2:9.2f}us {best * 1e6 / b2:5.1f}")
+    print("\n2. Kane 5 modes, 30 s, derived outputs' share of simulate_model (medians; wall, and CPU of the process)")
+    for k, rtol in enumerate((1e-4, 1e-6)):
+        solve, outs, total, outs_cpu, total_cpu, samples = outputs_share(3 if args.quick else 7, rtol)
+        print(f"   rtol {rtol:.0e}: simulate_model {total:.4f} s (CPU {total_cpu:.4f} s), "
+              f"the integration {solve:.4f} s, the outputs at {samples} samples {outs:.4f} s (CPU {outs_cpu:.4f} s, "
+              f"{1e6 * outs_cpu / samples:.1f} us/sample) = {100 * outs / total:.1f} % of the run "
+              f"(CPU {100 * outs_cpu / total_cpu:.1f} %)")
 
 
 if __name__ == "__main__":
