@@ -125,7 +125,24 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
         t_bad = float(result.t[good])
         raise SimulationError(f"simulation stopped at t = {t_bad:.6g} s: the results became non-finite",
                               t_bad, result.head(good))
+    if chosen.choice is not None and case.auto_modes.check:
+        result = _checked(case, chosen, result)
     return result
+
+
+def _checked(case: Case, chosen: CaseModes, result: SimulationResult) -> SimulationResult:
+    """``result`` with the a-posteriori estimate of its discretisation error in its metadata
+    (``modes_checked_error``, ``modes_check_size``; :func:`samtb.analysis.aposteriori.residual_check`,
+    docs/model.md §8.5 "After the run"); unchanged when there is no next size."""
+    from dataclasses import replace as _replace
+
+    from samtb.analysis.aposteriori import residual_check
+
+    check = residual_check(result, lambda o: _build(case, o), chosen.options,
+                           smooth=smooth_model(case.beam, case.point_masses))
+    if check is None:
+        return result
+    return _replace(result, metadata={**result.metadata, **check.metadata()})
 
 
 def _case_json(case: Case) -> str:

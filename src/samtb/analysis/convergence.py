@@ -41,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["LADDER", "DEFAULT_ACCURACY", "DEFAULT_MAX_MODES", "AutoModes", "ModeChoice", "motion_time_scale",
-           "cutoff_frequency", "tail_factor", "smooth_model", "choose_modes", "choose_modes_for_frequencies", "converged_value"]
+           "cutoff_frequency", "tail_factor", "next_size", "smooth_model", "choose_modes", "choose_modes_for_frequencies", "converged_value"]
 
 #: the sizes (modes per field) tried, smallest first; ``max_modes`` truncates (and ends) the ladder
 LADDER = (4, 6, 8, 10, 12, 16, 20, 24, 28, 32, 40)
@@ -64,6 +64,9 @@ class AutoModes:
 
     accuracy: float = DEFAULT_ACCURACY
     max_modes: int = DEFAULT_MAX_MODES
+    #: after a time simulation, check the run against the next size (``[model] check``;
+    #: :mod:`samtb.analysis.aposteriori`, docs/model.md §8.5 "After the run")
+    check: bool = True
 
 
 @dataclass(frozen=True)
@@ -154,6 +157,13 @@ def motion_time_scale(motion, output_step: float) -> float:
 def cutoff_frequency(tau: float) -> float:
     """:math:`\\omega_c = 10\\cdot 2\\pi/\\tau` [rad/s]."""
     return CUTOFF_FACTOR * 2.0 * math.pi / float(tau)
+
+
+def next_size(modes: int) -> int | None:
+    """The ladder size after ``modes`` (the smallest of :data:`LADDER` above it), None above the ladder: the
+    size the a-posteriori check of a run compares with (:mod:`samtb.analysis.aposteriori`)."""
+    larger = [n for n in LADDER if n > int(modes)]
+    return larger[0] if larger else None
 
 
 def _ladder(max_modes: int) -> list[int]:

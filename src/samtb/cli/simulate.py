@@ -87,6 +87,8 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
     log = warm.start_background_compile() if background else None
     if "modes_choice" in result.metadata and not result.metadata["modes_reached"]:
         click.echo(modes_warning(result.metadata), err=True)
+    if result.metadata.get("modes_checked_error", 0.0) > result.metadata.get("modes_accuracy", float("inf")):
+        click.echo(checked_warning(result.metadata), err=True)
     result.save(output)
     _remove_older([partial], "the partial result of an earlier failed run")
     if not no_plot:
@@ -136,8 +138,18 @@ def simulate(case_file: Path, output: Path | None, plot_path: Path | None, no_pl
 def modes_summary(meta) -> str:
     """One line on the automatic choice of modes (result metadata ``modes_*``; docs/model.md §8.5)."""
     after = (f", of the tip response {meta['modes_response_error']:.2g}" if "modes_response_error" in meta else "")
+    if "modes_checked_error" in meta:
+        after += f", after the run {meta['modes_checked_error']:.2g} (against {meta['modes_check_size']} modes)"
     return (f"auto: {meta['modes']} per field, estimated discretisation error {meta['modes_estimated_error']:.2g}"
             f"{after} (accuracy {meta['modes_accuracy']:.2g}" + ("" if meta["modes_reached"] else ", NOT reached") + ")")
+
+
+def checked_warning(meta) -> str:
+    """The one-line warning when the a-posteriori estimate (docs/model.md §8.5 "After the run") exceeds
+    ``[model] accuracy``: the size to try next."""
+    return (f"samtb: warning: after the run, the estimated discretisation error of {meta['modes']} modes is "
+            f"{meta['modes_checked_error']:.3g} > [model] accuracy = {meta['modes_accuracy']:.3g} "
+            f"(checked against {meta['modes_check_size']} modes: try [model] modes = {meta['modes_check_size']})")
 
 
 def modes_warning(meta) -> str:

@@ -18,7 +18,7 @@ Schema (SI units; see README and ``examples/``)::
                  | kind = "power-law", index, root = {...}, tip = {...}
                  | kind = "polynomial", density, youngs_modulus, density_coefficients,
                    modulus_coefficients, poisson_ratio
-    [model]      theory, modes (an integer | "auto"), accuracy, max_modes (with "auto"), basis,
+    [model]      theory, modes (an integer | "auto"), accuracy, max_modes, check (with "auto"), basis,
                  rotary_inertia, elements, points, root_grading
     [motion]     start = "steady" | "rest" (every kind but slew),
                  kind = "spin-up" (omega, ramp_time) | "constant" (omega)
@@ -140,6 +140,7 @@ class ModelIn(_Strict):
     modes: Union[Annotated[int, Field(ge=1, le=40)], Literal["auto"]] = MODES_DEFAULT
     accuracy: Annotated[float, Field(gt=0, lt=1)] = DEFAULT_ACCURACY
     max_modes: Annotated[int, Field(ge=4, le=40)] = DEFAULT_MAX_MODES
+    check: bool = True
     basis: Literal[BASES] = "default"
     rotary_inertia: bool = False
     elements: Annotated[int, Field(ge=1, le=64)] = 4
@@ -639,8 +640,8 @@ def _check_modes(table) -> None:
 def _auto_modes(model_in: "ModelIn", table) -> AutoModes | None:
     """The ``modes = "auto"`` request, or None; ``accuracy``/``max_modes`` only with it (they would be ignored)."""
     if model_in.modes == "auto":
-        return AutoModes(float(model_in.accuracy), int(model_in.max_modes))
-    for key in ("accuracy", "max_modes"):
+        return AutoModes(float(model_in.accuracy), int(model_in.max_modes), bool(model_in.check))
+    for key in ("accuracy", "max_modes", "check"):
         if isinstance(table, dict) and key in table:
             raise CaseError(f"model.{key}", table[key], 'only applies with model.modes = "auto"')
     return None

@@ -1,0 +1,101 @@
+"""The a-posteriori check of ``[model] modes = "auto"`` (issue 14 item 1; docs/model.md §8.5 "After the run").
+
+The static-residual (mode-acceleration) estimate of a run's discretisation error
+(:func:`samtb.analysis.aposteriori.residual_check`) against the true history error
+max_t |v_N - v_ref| / max_t |v_ref| of a refined run (the same case at a larger size; spectral convergence,
+docs/model.md §8.3, puts it orders of magnitude closer to the limit), both at a tight rtol (1e-10) so the
+time-integration error lies far below the discretisation error measured. Honest: the estimate within a factor
+3 of the true error and never below a tenth of it. Short runs keep the file fast.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from samtb import api
+from samtb.analysis.aposteriori import embed, residual_check
+from samtb.analysis.convergence import next_size, smooth_model
+from samtb.io.case import CaseError, case_from_dict
+from samtb.model.equations import build_model
+
+from tests.conftest import EXAMPLES, load_example
+
+RTOL = 1e-10
+
+
+def _case(example, modes, model=None, rtol=RTOL, **tables):
+    data = copy.deepcopy(load_example(example))
+    data["model"]["modes"] = modes
+    data["model"].update(model or {})
+    for table, values in tables.items():
+        data.setdefault(table, {}).update(values)
+    data["simulation"]["rtol"] = rtol
+    return case_from_dict(data, base_dir=EXAMPLES)
+
+
+def _estimate_and_true(example, modes, ref_modes, **tables):
+    case = _case(example, modes, **tables)
+    run = api.simulate(case)
+    ref = api.simulate(_case(example, ref_modes, **tables)).v_tip
+    true = float(np.max(np.abs(run.v_tip - ref)) / np.max(np.abs(ref)))
+    check = residual_check(run, lambda o: api._build(case, o), case.options,
+                           smooth=smooth_model(case.beam, case.point_masses))
+    return check, true
+
+
+def _honest(check, true):
+    assert check.error / 3 <= true <= 3 * check.error, (check, true)
+    assert check.error >= true / 10
+
+
+# (example, modes, reference modes, table overrides), measured 2026-12-16 (estimate, true): see each id
+CASES = {
+    # Kane spin-up at 4 rad/s, the first 15 s ramp only: 5 modes 5.45e-7 vs 5.81e-7
+    "kane-4": ("kane.toml", 5, 12, {"simulation": {"duration": 15.0}}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_estimate_is_honest(name):
+    example, modes, ref_modes, tables = CASES[name]
+    check, true = _estimate_and_true(example, modes, ref_modes, **tables)
+    assert check.check_size == next_size(modes)
+    _honest(check, true)
+
+
+def test_embedding_is_exact():
+    """The bases are hierarchical: a state of N modes embedded in N' modes has the same axis (x, y at the nodes
+    of the N'-model's quadrature, evaluated once through each model's own shape functions)."""
+    case = _case("kane.toml", 5)
+    small = build_model(case.beam, case.hub, case.options)
+    big = build_model(case.beam, case.hub, type(case.options)(**{**case.options.__dict__, "modes": 8}))
+    q = np.random.default_rng(1).normal(scale=1e-3, size=small.n)
+    qb = np.zeros(big.n)
+    qb[embed(small, big)] = q
+    xi = np.linspace(0.0, 1.0, 7)
+    _, xs, ys = small.shape(q, xi)
+    _, xb, yb = big.shape(qb, xi)
+    np.testing.assert_allclose(xb, xs, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(yb, ys, rtol=0, atol=1e-14)
+
+
+def test_auto_run_reports_the_check_and_integer_does_not():
+    """modes = "auto": ``modes_checked_error`` and ``modes_check_size`` in the metadata, CSV comments; an integer
+    modes: none of them; ``check = false``: skipped."""
+    case = _case("kane.toml", "auto", rtol=1e-6, simulation={"duration": 1.0})
+    auto = api.simulate(case)
+    m = auto.metadata
+    assert m["modes_check_size"] == next_size(m["modes"]) and np.isfinite(m["modes_checked_error"])
+    fixed = api.simulate(_case("kane.toml", 5, rtol=1e-6, simulation={"duration": 1.0}))
+    assert not any(k.startswith("modes") for k in fixed.metadata)
+    off = api.simulate(_case("kane.toml", "auto", {"check": False}, rtol=1e-6, simulation={"duration": 1.0}))
+    assert "modes_checked_error" not in off.metadata and off.metadata["modes"] == m["modes"]
+    np.testing.assert_array_equal(off.v_tip, auto.v_tip)
+
+
+def test_check_key_needs_auto():
+    with pytest.raises(CaseError, match="model.check"):
+        _case("kane.toml", 5, {"check": False})
