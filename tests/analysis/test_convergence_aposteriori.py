@@ -36,10 +36,10 @@ def _case(example, modes, model=None, rtol=RTOL, **tables):
     return case_from_dict(data, base_dir=EXAMPLES)
 
 
-def _estimate_and_true(example, modes, ref_modes, **tables):
-    case = _case(example, modes, **tables)
+def _estimate_and_true(example, modes, ref_modes, rtol, **tables):
+    case = _case(example, modes, rtol=rtol, **tables)
     run = api.simulate(case)
-    ref = api.simulate(_case(example, ref_modes, **tables)).v_tip
+    ref = api.simulate(_case(example, ref_modes, rtol=rtol, **tables)).v_tip
     true = float(np.max(np.abs(run.v_tip - ref)) / np.max(np.abs(ref)))
     check = residual_check(run, lambda o: api._build(case, o), case.options,
                            smooth=smooth_model(case.beam, case.point_masses))
@@ -47,21 +47,29 @@ def _estimate_and_true(example, modes, ref_modes, **tables):
 
 
 def _honest(check, true):
+    """Within a factor 3 of the true error, never below a tenth of it (the factor 3 implies it)."""
     assert check.error / 3 <= true <= 3 * check.error, (check, true)
     assert check.error >= true / 10
 
 
-# (example, modes, reference modes, table overrides), measured 2026-12-16 (estimate, true): see each id
+# (example, modes, reference modes, rtol, table overrides). The sizes are those whose error lies well above the
+# time integration's floor at that rtol (measured: about 1e-11 at 1e-10); measured 2026-12-16 (estimate, true)
 CASES = {
-    # Kane spin-up at 4 rad/s, the first 15 s ramp only: 5 modes 5.45e-7 vs 5.81e-7
-    "kane-4": ("kane.toml", 5, 12, {"simulation": {"duration": 15.0}}),
+    # Kane spin-up at 4 rad/s, the first 8 s of the 15 s ramp (smooth, quasi-static): see VALIDATION.md
+    "kane-4": ("kane.toml", 4, 10, 1e-9, {"simulation": {"duration": 8.0}}),
+    # the robot arm: 0.5 kg tip mass, gravity, 2 % damping, a 2 s slew then ringing (vibration-dominated)
+    "tip-mass": ("robot_arm.toml", 4, 10, 1e-10, {"simulation": {"duration": 3.0}}),
+    # the lag-hinged blade, spun up to 20 rad/s in 3 s
+    "hinged": ("articulated_blade.toml", 4, 10, 1e-10, {}),
 }
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_estimate_is_honest(name):
-    example, modes, ref_modes, tables = CASES[name]
-    check, true = _estimate_and_true(example, modes, ref_modes, **tables)
+    example, modes, ref_modes, rtol, tables = CASES[name]
+    check, true = _estimate_and_true(example, modes, ref_modes, rtol, **tables)
+    print(f"{name}: {modes} modes, estimate {check.error:.3g} (against {check.check_size}), true {true:.3g}, "
+          f"ratio {check.error / true:.2f}, {check.samples} samples")
     assert check.check_size == next_size(modes)
     _honest(check, true)
 

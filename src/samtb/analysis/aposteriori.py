@@ -1,4 +1,4 @@
-r"""A-posteriori check of ``[model] modes = "auto"``: the static-residual (mode-acceleration) estimate.
+r"""A-posteriori check of ``[model] modes = "auto"``: the residual of the run in the next size's equations.
 
 After the run with N modes per field (docs/model.md §8.5, "After the run") the run's own state is put into
 the model of the next ladder size N' (:func:`samtb.analysis.convergence.next_size`) and the N'-model's
@@ -10,27 +10,38 @@ padding each field's coefficients with zeros (:func:`embed`). At a subsample of 
 
     r = \mathcal M'_{q\theta}\ddot\theta + \mathcal M'_{qq}\ddot q + h'_q - Q'_q
 
-(the flexible rows of ``Model.mass_and_bias`` of the N'-model, ``Q'`` the load forces; :math:`\ddot q` the
-N-model's accelerations at the output state, embedded) is the generalised force the N-mode solution leaves
-unbalanced in the larger basis: in the new coordinates the force the truncated modes would feel, in the old
-ones the change of the discrete operators (condensed shear stiffness, quadrature). The modes it excites lie
-far above the response's frequencies, so they answer quasi-statically (mode acceleration):
+(the flexible rows of :meth:`Model.mass_and_bias` of the N'-model, the numpy source of the equations;
+``Q'`` the load forces; :math:`\ddot q` the N-model's accelerations at the output state with the run's hub
+acceleration, embedded) is the generalised force the N-mode solution leaves unbalanced in the larger basis:
+in the new coordinates the force the truncated modes would feel, in the old ones the change of the discrete
+operators (condensed shear stiffness, quadrature). The N'-solution is the embedded N-solution plus a
+correction :math:`\delta` that, to first order, obeys the linearised N'-equations driven by that force,
 
 .. math::
 
-    \Delta q = -K_T^{-1} r, \qquad \Delta v_{tip} = J_y\,\Delta q,
+    M'\ddot\delta + D'\dot\delta + K_T(t)\,\delta = -r(t), \qquad
+    \Delta v_{tip} = J_y\,\delta,
 
-with :math:`K_T = \partial h'_q/\partial q - \partial Q'_q/\partial q` the tangent stiffness of the N'-model at
-the instantaneous state and hub speed (:func:`samtb.solve.statics.relative_rest_tangent`, with the loads
-:func:`~samtb.solve.statics.loaded_rest_tangent`: elastic plus centrifugal stiffness at
-:math:`\dot\theta(t)^2`, the same tangent as the steady-state Newton solve). The estimate is
+:math:`K_T(t) = T_0 + \dot\theta(t)^2 C` the tangent stiffness of the N'-model
+(:func:`samtb.solve.statics.relative_rest_tangent`; with loads :func:`~samtb.solve.statics.loaded_rest_tangent`):
+the elastic (and load) stiffness plus the centrifugal one, exactly quadratic in the hub speed at a given q,
+both taken at the state of the peak :math:`|v_{tip}|`; :math:`M'` the N'-mass at each sample, :math:`D'` its
+damping. It is integrated on the samples by the trapezoidal rule (Newmark, :func:`_perturbation`) from the
+quasi-static start :math:`\delta(0) = -K_T^{-1}r(0)`: the modes far above the sampling answer
+quasi-statically (the mode-acceleration limit, the share of the truncated modes), the vibrating modes the
+samples resolve answer dynamically, so the resonant growth a vibrating mode's frequency error forces — a
+phase drift that a purely quasi-static correction misses (measured on examples/robot_arm.toml: 150 times
+too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_1 h \le` :data:`RESOLUTION`
+with :math:`\omega_1` the lowest frequency of the N'-model at the peak, between :data:`SAMPLES` and
+:data:`MAX_SAMPLES`, plus the time of the peak. The estimate is
 
 .. math::
 
     e = f_{tail}(N, N')\,\frac{\max_t|\Delta v_{tip}|}{\max_t|v_{tip}|},
 
 with the tail rule of the a-priori estimate (:func:`samtb.analysis.convergence.tail_factor`). The hub is held
-at the run's motion (a free hub's response to the correction is not included).
+at the run's motion (a free hub's response to the correction is not included) and the gyroscopic coupling of
+the correction is left out.
 """
 
 from __future__ import annotations
@@ -46,7 +57,13 @@ from samtb.analysis.convergence import next_size, tail_factor
 __all__ = ["ResidualCheck", "residual_check", "embed", "SAMPLES"]
 
 #: the most output times the check evaluates (evenly spaced, plus the time of the peak |v_tip|)
-SAMPLES = 100
+SAMPLES = 60
+#: the most output times evaluated
+MAX_SAMPLES = 1000
+#: the sampling resolves the lowest vibration: omega_1 h <= RESOLUTION (h the sample spacing)
+RESOLUTION = 1.0
+#: Newmark's gamma of the correction's integration (1/2: the trapezoidal rule, no numerical damping)
+NEWMARK_GAMMA = 0.5
 
 
 @dataclass(frozen=True)
@@ -82,8 +99,64 @@ def embed(small, large) -> np.ndarray:
     return np.asarray(idx, int)
 
 
-def sample_indices(v_tip: np.ndarray, count: int = SAMPLES) -> np.ndarray:
-    """At most ``count`` evenly spaced output indices plus the index of the peak |v_tip|."""
+def _perturbation(mass, damping, stiffness, force, t) -> np.ndarray:
+    r"""The correction :math:`\delta(t)` of :math:`M\ddot\delta + D\dot\delta + K_T(t)\delta = f(t)` at the times ``t``.
+
+    Newmark's trapezoidal rule (:math:`\gamma` = :data:`NEWMARK_GAMMA` = 1/2, :math:`\beta = (\gamma + 1/2)^2/4`
+    = 1/4: no numerical damping, unconditionally stable): the modes the samples resolve
+    (:math:`\omega h \lesssim 1`) answer dynamically, with the resonant growth a vibrating mode's frequency
+    error forces; the modes far above follow the quasi-static solution (mode acceleration). Starts from the
+    quasi-static state :math:`\delta(0) = K_T^{-1}f(0)`, :math:`\dot\delta(0) = 0`.
+    ``mass``, ``stiffness``: (S, n, n) per sample; ``damping`` (n, n) or None; ``force`` (S, n).
+    """
+    g = NEWMARK_GAMMA
+    b = 0.25 * (g + 0.5) ** 2
+    n = force.shape[1]
+    d_mat = np.zeros((n, n)) if damping is None else np.asarray(damping)
+    out = np.zeros_like(force)
+    x = _solve(stiffness[0], force[0])
+    xd, xdd = np.zeros(n), np.zeros(n)
+    out[0] = x
+    for i in range(1, t.size):
+        h = float(t[i] - t[i - 1])
+        m = mass[i]
+        pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
+        pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
+        lhs = stiffness[i] + g / (b * h) * d_mat + m / (b * h * h)
+        x_new = _solve(lhs, force[i] + m @ pred_m + d_mat @ pred_d)
+        xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
+        xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
+        x, xdd = x_new, xdd_new
+        out[i] = x
+    return out
+
+
+def _mass_and_bias(model, q, qd, w):
+    """Batched (M, h) of ``model`` at the states (:meth:`Model.mass_and_bias`, the numpy source)."""
+    return model.mass_and_bias(q, qd, w, model.kinematics(q, qd, stacked=True))
+
+
+def _lowest_frequency(mass, stiffness) -> float:
+    """The lowest positive frequency [rad/s] of ``mass``, ``stiffness`` (undamped, without the gyroscopic
+    coupling: it sets the sampling only); 0 if none."""
+    try:
+        lam = np.linalg.eigvals(np.linalg.solve(mass, stiffness)).real
+    except np.linalg.LinAlgError:
+        return 0.0
+    lam = lam[lam > 1e-12 * max(1.0, float(np.max(np.abs(lam))))]
+    return float(np.sqrt(lam.min())) if lam.size else 0.0
+
+
+def _solve(a, b):
+    try:
+        return np.linalg.solve(a, b)
+    except np.linalg.LinAlgError:   # a free hinge at rest: the least-squares correction
+        return np.linalg.lstsq(a, b, rcond=None)[0]
+
+
+def sample_indices(v_tip: np.ndarray, count: int | None = None) -> np.ndarray:
+    """At most ``count`` (default :data:`SAMPLES`) evenly spaced output indices plus the index of the peak |v_tip|."""
+    count = SAMPLES if count is None else int(count)
     n = int(np.size(v_tip))
     idx = np.unique(np.linspace(0, n - 1, min(count, n)).round().astype(int))
     return np.union1d(idx, [int(np.argmax(np.abs(v_tip)))])
@@ -112,14 +185,30 @@ def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck
         return None
     big = build(replace(options, modes=n_big))
     idx = embed(small, big)
-    k = sample_indices(v)
+    loaded = small.loads.active
+    # the samples: resolve the lowest vibration of the N'-model at the peak (omega_1 h <= RESOLUTION), at
+    # least SAMPLES, at most MAX_SAMPLES and the output times
+    i_peak = int(np.argmax(np.abs(v)))
+    ref = np.zeros(big.n)
+    ref[idx] = np.asarray(result.q[i_peak], float)
+    # the tangent K_T(t) = T_0 + theta_dot(t)^2 C: the elastic (and load) stiffness T_0 plus the centrifugal
+    # one, exactly quadratic in the hub speed at a given q; both taken once, at the state of the peak |v_tip|
+    # (the deflection changes them only at second order)
+    th_peak, t_peak, w_peak = float(result.theta[i_peak]), float(result.t[i_peak]), float(result.theta_dot[i_peak])
+    elastic = relative_rest_tangent(big, ref, 0.0)[1]
+    centrifugal = relative_rest_tangent(big, ref, 1.0)[1] - elastic
+    t0 = loaded_rest_tangent(big, ref, 0.0, th_peak, t_peak)[1] if loaded else elastic
+    omega1 = _lowest_frequency(big.mass_and_bias(ref, np.zeros_like(ref), w_peak)[0][1:, 1:],
+                               t0 + w_peak * w_peak * centrifugal)
+    span = float(result.t[-1] - result.t[0])
+    count = min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(span * omega1 / RESOLUTION)) + 1))
+    k = sample_indices(v, count)
     q, qd = np.asarray(result.q, float)[k], np.asarray(result.q_dot, float)[k]
     theta = np.asarray(result.theta, float)[k]
     w, wd, t = (np.asarray(result.theta_dot, float)[k], np.asarray(result.theta_ddot, float)[k],
                 np.asarray(result.t, float)[k])
-    loaded = small.loads.active
     # the N-model's accelerations at the output states (flexible rows with the run's hub acceleration)
-    mass, h = small.mass_and_bias(q, qd, w)
+    mass, h = _mass_and_bias(small, q, qd, w)
     rhs = -h[:, 1:] - mass[:, 1:, 0] * wd[:, None]
     if loaded:
         rhs += np.array([small.load_forces(q[i], theta[i], t[i])[1:] for i in range(k.size)])
@@ -127,23 +216,12 @@ def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck
     # embedded in the N'-model: the residual of its flexible rows
     Q, Qd, Qdd = (np.zeros((k.size, big.n)) for _ in range(3))
     Q[:, idx], Qd[:, idx], Qdd[:, idx] = q, qd, qdd
-    mass, h = big.mass_and_bias(Q, Qd, w)
+    mass, h = _mass_and_bias(big, Q, Qd, w)
     r = (mass[:, 1:, 0] * wd[:, None] + (mass[:, 1:, 1:] @ Qdd[..., None])[..., 0] + h[:, 1:])
     if loaded:
         r -= np.array([big.load_forces(Q[i], theta[i], t[i])[1:] for i in range(k.size)])
-    # the tangent K_T(t) = T_0 + theta_dot(t)^2 (T_1 - K): the elastic (and load) stiffness plus the centrifugal
-    # one, which is exactly quadratic in the hub speed at a given q; both taken once, at the state of the peak
-    # |v_tip| (the deflection changes the centrifugal stiffness only at second order)
-    i_peak = int(np.argmax(np.abs(v[k])))
-    ref = Q[i_peak]
-    t0 = (loaded_rest_tangent(big, ref, 0.0, theta[i_peak], t[i_peak])[1] if loaded
-          else relative_rest_tangent(big, ref, 0.0)[1])
-    centrifugal = relative_rest_tangent(big, ref, 1.0)[1] - relative_rest_tangent(big, ref, 0.0)[1]
     kt = t0[None] + (w * w)[:, None, None] * centrifugal[None]
-    try:
-        dq = -np.linalg.solve(kt, r[..., None])[..., 0]
-    except np.linalg.LinAlgError:   # a free hinge at rest: the least-squares correction of each sample
-        dq = -np.stack([np.linalg.lstsq(kt[i], r[i], rcond=None)[0] for i in range(k.size)])
+    dq = _perturbation(mass[:, 1:, 1:], big.damping, kt, -r, t)
     dv = dq @ big.tip_jacobian(ref)[1]
     correction = float(np.max(np.abs(dv)))
     error = tail_factor(n, n_big, smooth) * correction / peak

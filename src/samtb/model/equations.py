@@ -257,7 +257,7 @@ class Model:
         return out
 
     # ------------------------------------------------------------ kinematics
-    def kinematics(self, q: np.ndarray, qd: np.ndarray) -> Kinematics:
+    def kinematics(self, q: np.ndarray, qd: np.ndarray, *, stacked: bool = False) -> Kinematics:
         """Position, Jacobian, velocity and convective acceleration (one matrix product).
 
         With the axial integrands :math:`f_x(\\alpha, \\varepsilon)`, :math:`f_y` of the
@@ -265,7 +265,10 @@ class Model:
         :math:`J = \\int_0^s \\partial f/\\partial(A, B)` and
         :math:`\\ddot x_c = \\int_0^s (f_{x,\\alpha\\alpha}\\dot\\alpha^2 + 2f_{x,\\alpha\\varepsilon}\\dot\\alpha\\dot\\varepsilon)`.
 
-        ``q`` and ``qd`` may carry leading batch axes (e.g. all output times at once).
+        ``q`` and ``qd`` may carry leading batch axes (e.g. all output times at once). ``stacked=True``
+        forms a batch's cumulative integrals as a stack of matrix products (numpy ``matmul`` broadcasting,
+        tens of times faster than the one large ``tensordot`` for a few hundred states; equal to round-off),
+        for the a-posteriori check (:mod:`samtb.analysis.aposteriori`); the default keeps the arithmetic.
         """
         na, ne = self.n_alpha, self.n_epsilon
         nt = na + ne
@@ -285,7 +288,7 @@ class Model:
         g[..., 4 + na : 4 + nt] = fxe[..., None] * pe
         g[..., 4 + nt : 4 + nt + na] = fya[..., None] * pa
         g[..., 4 + nt + na :] = fye[..., None] * pe
-        if g.ndim == 2:
+        if g.ndim == 2 or stacked:
             ig = self.cumulative @ g
         else:   # a batch: one large GEMM instead of a stack of small ones
             ig = np.moveaxis(np.tensordot(self.cumulative, g, axes=([1], [g.ndim - 2])), 0, -2)
