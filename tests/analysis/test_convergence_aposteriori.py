@@ -21,7 +21,7 @@ from samtb.analysis.convergence import next_size, smooth_model
 from samtb.io.case import CaseError, case_from_dict
 from samtb.model.equations import build_model
 
-from tests.conftest import EXAMPLES, load_example
+from tests.conftest import EXAMPLES, dump_toml, load_example
 
 RTOL = 1e-10
 
@@ -107,3 +107,24 @@ def test_auto_run_reports_the_check_and_integer_does_not():
 def test_check_key_needs_auto():
     with pytest.raises(CaseError, match="model.check"):
         _case("kane.toml", 5, {"check": False})
+
+
+def test_cli_reports_the_check(tmp_path, invoke):
+    """``samtb simulate`` on an auto case: the summary line and the CSV carry the a-posteriori estimate; the
+    warning, when it exceeds the accuracy, is one line naming the size to try."""
+    from samtb.cli.simulate import checked_warning
+
+    data = copy.deepcopy(load_example("kane.toml"))
+    data["model"]["modes"] = "auto"
+    data["simulation"]["duration"] = 1.0
+    case = tmp_path / "k.toml"
+    case.write_text(dump_toml(data))
+    out = tmp_path / "k.csv"
+    result = invoke("simulate", case, "-o", out, "--no-plot")
+    assert result.exit_code == 0, result.output
+    assert result.stderr == ""
+    assert "after the run" in result.output
+    text = out.read_text()
+    assert "# modes_checked_error = " in text and "# modes_check_size = " in text
+    line = checked_warning({"modes": 4, "modes_checked_error": 3e-4, "modes_accuracy": 1e-4, "modes_check_size": 6})
+    assert "\n" not in line and "try [model] modes = 6" in line and "0.0003" in line
