@@ -96,6 +96,10 @@ def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:
     Keyword ``overrides`` go to :func:`samtb.solve.integrate.simulate_model`
     (e.g. ``tolerances=``, ``t_eval=``, ``initial_q=``).
 
+    With ``[model] modes = "auto"`` (and ``check``, the default) the run is checked after it against the next
+    ladder size (:func:`samtb.analysis.aposteriori.residual_check`; metadata ``modes_checked_error``,
+    ``modes_check_size``; docs/model.md §8.5 "After the run"); an integer ``modes`` runs no check.
+
     A result never holds a non-finite number: a run whose histories turn
     non-finite raises :class:`SimulationError`, whose ``result`` is cut
     before the first non-finite output time.
