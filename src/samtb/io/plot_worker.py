@@ -32,8 +32,9 @@ __all__ = ["TipPlotter", "WORKER_ENV", "core_free"]
 
 #: The environment variable that chooses: "0" draws the PNG in the command's own process, "1" by the worker.
 WORKER_ENV = "SAMTB_PLOT_WORKER"
-#: How long [s] to wait for the worker's answer before drawing here (a first matplotlib run builds its font cache).
-ANSWER_TIMEOUT = 600.0
+#: How long [s] to wait for the worker's answer before drawing here: a first matplotlib run builds its font cache
+#: (seconds to tens of seconds); a worker that hangs must not hold the command for long
+ANSWER_TIMEOUT = 120.0
 _OK = b"ok"
 
 
