@@ -1,7 +1,7 @@
 """The a-posteriori check of ``[model] modes = "auto"`` (issue 14 item 1; docs/model.md §8.5 "After the run").
 
-The static-residual (mode-acceleration) estimate of a run's discretisation error
-(:func:`samtb.analysis.aposteriori.residual_check`) against the true history error
+The a-posteriori estimate of a run's discretisation error (:func:`samtb.analysis.aposteriori.residual_check`:
+the next size's residual at the run's state, its linearised correction integrated on the samples) against the true history error
 max_t |v_N - v_ref| / max_t |v_ref| of a refined run (the same case at a larger size; spectral convergence,
 docs/model.md §8.3, puts it orders of magnitude closer to the limit), both at a tight rtol (1e-10) so the
 time-integration error lies far below the discretisation error measured. Honest: the estimate within a factor

@@ -16,7 +16,7 @@ import pytest
 import samtb
 from samtb.analysis.crosscheck import compare, exudyn_available, exudyn_history
 
-from tests.analysis.test_crosscheck_gravity_hinge import ARM_TOML, GRAVITY, PAYLOAD, ROBOT, ROBOT_HUB, SLEW, TOL
+from tests.analysis.test_crosscheck_gravity_hinge import ARM_TOML, crosscheck_cli, GRAVITY, PAYLOAD, ROBOT, ROBOT_HUB, SLEW, TOL
 
 needs_exudyn = pytest.mark.skipif(not exudyn_available(), reason="exudyn is not installed (pip install samtb[crosscheck])")
 
@@ -58,14 +58,5 @@ def test_damped_arm_under_gravity_with_payload():
 def test_cli_crosscheck_runs_a_damped_case(tmp_path):
     """`samtb crosscheck` runs a case with [damping] (it refused it before): Exudyn gets the same η (the arm
     with its payload, tests/analysis/test_crosscheck_gravity_hinge.py ARM_TOML)."""
-    from click.testing import CliRunner
-
-    from samtb.cli import main
-
-    case = tmp_path / "arm.toml"
-    case.write_text(ARM_TOML + "[damping]\nretardation_time = 2e-3\n")
-    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / "xc"), "--elements", "8",
-                                    "--step", "2e-3", "--no-refine"])
-    assert res.exit_code == 0, res.output
-    line = next(ln for ln in res.output.splitlines() if ln.startswith("v_tip diff"))
-    assert float(line.split("=")[1].split()[0]) <= 1e-2, line     # 8 elements: Exudyn's own error
+    res, rel = crosscheck_cli(ARM_TOML + "[damping]\nretardation_time = 2e-3\n", tmp_path, step=2e-3)
+    assert rel <= 1e-2, res.output     # 8 elements: Exudyn's own error

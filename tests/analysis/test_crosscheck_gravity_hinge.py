@@ -67,6 +67,22 @@ atol_strain = 1e-11
 """
 
 
+def crosscheck_cli(case_text: str, tmp_path, step: float, name: str = "arm"):
+    """``samtb crosscheck`` on ``case_text`` with 8 Exudyn elements at ``step`` [s], no refinement: the click
+    result (exit status 0 asserted) and the printed ``v_tip diff`` (max |Δv_tip| / max |v_tip|)."""
+    from click.testing import CliRunner
+
+    from samtb.cli import main
+
+    case = tmp_path / f"{name}.toml"
+    case.write_text(case_text)
+    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / f"xc-{name}"), "--elements", "8",
+                                    "--step", str(step), "--no-refine"])
+    assert res.exit_code == 0, res.output
+    line = next(ln for ln in res.output.splitlines() if ln.startswith("v_tip diff"))
+    return res, float(line.split("=")[1].split()[0])
+
+
 def _pair(beam, hub, motion, duration, modes, *, elements, step, point_masses=(), loads=Loads(), root=None,
           start="rest", rotary_inertia=False):
     model = samtb.build_model(beam, hub, samtb.ModelOptions(theory="timoshenko", modes=modes,
@@ -200,13 +216,9 @@ def test_cli_crosscheck_runs_gravity_and_a_hinge(tmp_path):
 
     from samtb.cli import main
 
-    case = tmp_path / "arm.toml"
-    case.write_text(ARM_TOML + "[loads]\ngravity = [0.0, -9.81]\n[root]\nkind = \"hinged\"\nstiffness = 50.0\n")
-    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / "xc"), "--elements", "8",
-                                    "--step", "2e-3", "--no-refine"])
-    assert res.exit_code == 0, res.output
-    line = next(ln for ln in res.output.splitlines() if ln.startswith("v_tip diff"))
-    assert float(line.split("=")[1].split()[0]) <= 1e-2, line     # 8 elements: Exudyn's own error
+    res, rel = crosscheck_cli(ARM_TOML + "[loads]\ngravity = [0.0, -9.81]\n[root]\nkind = \"hinged\"\nstiffness = 50.0\n",
+                              tmp_path, step=2e-3)
+    assert rel <= 1e-2, res.output     # 8 elements: Exudyn's own error
     bad = tmp_path / "dist.toml"
     bad.write_text(ARM_TOML + "[loads]\ndistributed_force = [0.0, -1.0]\n")
     res = CliRunner().invoke(main, ["crosscheck", str(bad), "-o", str(tmp_path / "xd"), "--no-refine"])

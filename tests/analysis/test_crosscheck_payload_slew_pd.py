@@ -19,6 +19,8 @@ from samtb.common.errors import CaseError
 from samtb.model.motion import PDHub, Slew
 from samtb.solve.integrate import Tolerances
 
+from tests.analysis.test_crosscheck_gravity_hinge import crosscheck_cli
+
 needs_exudyn = pytest.mark.skipif(not exudyn_available(), reason="exudyn is not installed (pip install samtb[crosscheck])")
 
 # Kane, Ryan & Banerjee (1987) beam (docs/model.md §5)
@@ -124,14 +126,9 @@ def test_cli_crosscheck_takes_a_tip_mass(tmp_path):
     text = (Path(__file__).resolve().parents[2] / "examples" / "kane.toml").read_text()
     text = text.replace("duration = 30.0", "duration = 1.5")
     assert "duration = 1.5" in text
-    case = tmp_path / "tip.toml"
-    case.write_text(text + "\n[[point_mass]]\nposition = 8.0\nmass = 0.323\n")
-    res = CliRunner().invoke(main, ["crosscheck", str(case), "-o", str(tmp_path / "xc"), "--elements", "8",
-                                    "--step", "5e-3", "--no-refine"])
-    assert res.exit_code == 0, res.output
-    line = next(ln for ln in res.output.splitlines() if ln.startswith("v_tip diff"))
-    rel = float(line.split("=")[1].split()[0])
-    assert rel <= 1e-2, line                        # 8 elements: Exudyn's own error dominates
+    res, rel = crosscheck_cli(text + "\n[[point_mass]]\nposition = 8.0\nmass = 0.323\n", tmp_path, step=5e-3,
+                              name="tip")
+    assert rel <= 1e-2, res.output                  # 8 elements: Exudyn's own error dominates
     offset = tmp_path / "offset.toml"
     offset.write_text(text + "\n[[point_mass]]\nposition = 8.0\nmass = 0.323\noffset = 0.1\n")
     res = CliRunner().invoke(main, ["crosscheck", str(offset), "-o", str(tmp_path / "xo"), "--no-refine"])

@@ -133,7 +133,7 @@ def _perturbation(mass, damping, stiffness, force, t) -> np.ndarray:
 
 def _mass_and_bias(model, q, qd, w):
     """Batched (M, h) of ``model`` at the states (:meth:`Model.mass_and_bias`, the numpy source)."""
-    return model.mass_and_bias(q, qd, w, model.kinematics(q, qd, stacked=True))
+    return model.mass_and_bias(q, qd, w, model.kinematics(q, qd))
 
 
 def _lowest_frequency(mass, stiffness) -> float:
@@ -163,7 +163,7 @@ def sample_indices(v_tip: np.ndarray, count: int | None = None) -> np.ndarray:
 
 
 def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck | None:
-    """The static-residual estimate of ``result`` (a :class:`~samtb.solve.results.SimulationResult` of N modes).
+    """The a-posteriori estimate (module docstring) of ``result`` (a :class:`~samtb.solve.results.SimulationResult` of N modes).
 
     ``build(options)`` returns the case's model for ``options`` (only ``modes`` changes); ``smooth`` as in
     :func:`samtb.analysis.convergence.choose_modes`. None when there is no next size on the ladder or the

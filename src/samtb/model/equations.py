@@ -257,7 +257,7 @@ class Model:
         return out
 
     # ------------------------------------------------------------ kinematics
-    def kinematics(self, q: np.ndarray, qd: np.ndarray, *, stacked: bool = False) -> Kinematics:
+    def kinematics(self, q: np.ndarray, qd: np.ndarray) -> Kinematics:
         """Position, Jacobian, velocity and convective acceleration (one matrix product).
 
         With the axial integrands :math:`f_x(\\alpha, \\varepsilon)`, :math:`f_y` of the
@@ -265,10 +265,9 @@ class Model:
         :math:`J = \\int_0^s \\partial f/\\partial(A, B)` and
         :math:`\\ddot x_c = \\int_0^s (f_{x,\\alpha\\alpha}\\dot\\alpha^2 + 2f_{x,\\alpha\\varepsilon}\\dot\\alpha\\dot\\varepsilon)`.
 
-        ``q`` and ``qd`` may carry leading batch axes (e.g. all output times at once). ``stacked=True``
-        forms a batch's cumulative integrals as a stack of matrix products (numpy ``matmul`` broadcasting,
-        tens of times faster than the one large ``tensordot`` for a few hundred states; equal to round-off),
-        for the a-posteriori check (:mod:`samtb.analysis.aposteriori`); the default keeps the arithmetic.
+        ``q`` and ``qd`` may carry leading batch axes (e.g. all output times at once); a batch's cumulative
+        integrals are a stack of matrix products (``matmul`` broadcasting, which measured faster than one
+        large ``tensordot`` at every batch size tried).
         """
         na, ne = self.n_alpha, self.n_epsilon
         nt = na + ne
@@ -288,10 +287,7 @@ class Model:
         g[..., 4 + na : 4 + nt] = fxe[..., None] * pe
         g[..., 4 + nt : 4 + nt + na] = fya[..., None] * pa
         g[..., 4 + nt + na :] = fye[..., None] * pe
-        if g.ndim == 2 or stacked:
-            ig = self.cumulative @ g
-        else:   # a batch: one large GEMM instead of a stack of small ones
-            ig = np.moveaxis(np.tensordot(self.cumulative, g, axes=([1], [g.ndim - 2])), 0, -2)
+        ig = self.cumulative @ g
         jx = ig[..., :m, 4 : 4 + nt]
         jy = ig[..., :m, 4 + nt :]
         qt = qd[..., :nt, None]
