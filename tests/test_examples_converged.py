@@ -46,11 +46,9 @@ FREQUENCY_ANALYSES = {
 
 #: examples whose integer the a-priori estimate does not certify, and why they keep it
 EXCEPTIONS = {
-    "kane.toml": "the README quick start's case (its max |v_tip| line is pinned by tests/test_docs_commands.py); "
-                 "5 modes measured 1.7e-6 off 24 modes, but 5 is no ladder size and the a-priori phase bound of "
-                 "5 -> 6 (1.7e-4) overstates the error of the small vibration after the smooth spin-up",
-    "slew_pd.toml": "3 modes measured 4.2e-5 off 20 modes (within 1e-4); the a-priori phase bound of 3 -> 4 "
-                    "(3.3e-3) assumes a vibration as large as the peak, while the PD loop leaves a small one; "
+    "slew_pd.toml": "3 modes measured 4.2e-5 off 20 modes (within 1e-4); the a-priori phase bound of 3 -> 5 "
+                    "(3.3e-3) assumes a vibration as large as the peak (a PD hub's acceleration is an outcome, so "
+                    "the bound is not weighted by the motion's spectrum), while the PD loop leaves a small one; "
                     "docs/control.md quotes its 3-mode residuals",
     "nrel5mw_blade.toml": "a piecewise-linear property table converges algebraically: 1e-4 is not reached within "
                           "max_modes = 24 (auto warns), and 12 modes are 2.0e-3 (first edgewise frequency) and "
@@ -73,7 +71,8 @@ INTEGER = integer_examples()
 
 
 def next_size(n: int) -> int:
-    return next(m for m in convergence.LADDER if m > n)
+    """The size auto compares ``n`` with (:func:`samtb.analysis.convergence.next_size`)."""
+    return convergence.next_size(n)
 
 
 def estimate(monkeypatch, path: Path, analysis=None):

@@ -7,9 +7,10 @@ import pickle
 from collections import OrderedDict
 from dataclasses import dataclass, replace
 
-from samtb.analysis.convergence import ModeChoice, choose_modes, motion_time_scale, peak_speed, smooth_model
+from samtb.analysis.convergence import ModeChoice, choose_run_modes, hub_samples, motion_time_scale, smooth_model
 from samtb.io.case import MISSING, Case, CaseError
-from samtb.solve.integrate import SimulationError, simulate_model
+from samtb.model.motion import ConstantSpeed
+from samtb.solve.integrate import SimulationError, initial_hub_speed, simulate_model
 from samtb.model.equations import Model, build_model
 from samtb.solve.results import SimulationResult
 
@@ -53,15 +54,15 @@ def case_modes(case: Case) -> CaseModes:
         raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
     step = case.simulation.output_step if case.simulation is not None else 1.0
     duration = case.simulation.duration if case.simulation is not None else 1.0
-    if case.motion is not None:
-        speed, tau = peak_speed(case.motion, duration), motion_time_scale(case.motion, step)
-    else:
-        speed, tau = 0.0, step
-    key = _choice_key(case, speed, tau, duration)
+    motion = case.motion if case.motion is not None else ConstantSpeed(0.0, 0.0)
+    hub_only = _hub_only(case, motion)
+    samples = hub_samples(motion, duration)
+    key = _choice_key(case, samples, motion_time_scale(motion, step), duration, hub_only)
     choice = _CHOICES.get(key) if key is not None else None
     if choice is None:
-        choice = choose_modes(lambda o: _build(case, o), case.options, speed, tau, case.auto_modes, duration,
-                              smooth=smooth_model(case.beam, case.point_masses))
+        choice = choose_run_modes(lambda o: _build(case, o), case.options, motion, duration, step, case.auto_modes,
+                                  smooth=smooth_model(case.beam, case.point_masses), hub_only=hub_only,
+                                  samples=samples)
         if key is not None:
             _CHOICES[key] = choice
             while len(_CHOICES) > _CHOICE_CACHE_SIZE:
@@ -71,20 +72,33 @@ def case_modes(case: Case) -> CaseModes:
     return CaseModes(replace(case.options, modes=choice.modes), choice)
 
 
-#: the automatic choices made in this process, keyed on exactly what :func:`choose_modes` reads (the beam,
-#: hub, [model] options, point masses, loads, the motion's peak speed and time scale, the simulated
-#: duration, the request): a
-#: study whose cases share a model (a sweep of the simulation settings, of the damping or of a controller
-#: gain at the same speed) does the eigen-analyses once per process (docs/model.md §8.5)
+def _hub_only(case: Case, motion) -> bool:
+    """Whether the hub's motion is the case's only excitation: no ``[loads]`` and a start in equilibrium (not
+    ``start = "rest"`` at a nonzero initial speed); the a-priori phase bound weights the vibrating modes then
+    (:func:`samtb.analysis.convergence.choose_run_modes`)."""
+    if case.loads is not None:
+        return False
+    if isinstance(motion, ConstantSpeed) and not motion.steady_start and motion.omega != 0.0:
+        return False
+    return not (case.start == "rest" and initial_hub_speed(motion) != 0.0)
+
+
+#: the automatic choices made in this process, keyed on exactly what :func:`choose_run_modes` reads (the beam,
+#: hub, [model] options, point masses, loads, the motion's peak speed, time scale and hub acceleration, the
+#: simulated duration, the request): a study whose cases share a model (a sweep of the simulation settings,
+#: of the damping or of a controller gain at the same reference) does the eigen-analyses once per process
+#: (docs/model.md §8.5)
 _CHOICES: "OrderedDict[str, ModeChoice]" = OrderedDict()
 _CHOICE_CACHE_SIZE = 256
 
 
-def _choice_key(case: Case, speed: float, tau: float, duration: float) -> str | None:
+def _choice_key(case: Case, samples, tau: float, duration: float, hub_only: bool) -> str | None:
     """A digest of the inputs of the choice; None when one cannot be pickled (then no caching)."""
+    speed, excitation = samples
+    accel = None if excitation is None or not hub_only else excitation.accel.tobytes()
     try:
         blob = pickle.dumps((case.beam, case.hub, case.options, tuple(case.point_masses), case.loads,
-                             float(speed), float(tau), float(duration), case.auto_modes), protocol=4)
+                             float(speed), float(tau), accel, float(duration), case.auto_modes), protocol=4)
     except Exception:  # noqa: BLE001 - an unpicklable input is only an uncached choice
         return None
     return hashlib.sha256(blob).hexdigest()

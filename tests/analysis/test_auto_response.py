@@ -33,16 +33,16 @@ def history_error(run, ref) -> float:
 
 
 @pytest.mark.parametrize("name, model, modes, ref_modes", [
-    ("fgm_wedge.toml", {}, 6, 16),                      # the quasi-static check decides (frequencies alone: 4)
-    ("fgm_wedge.toml", {"accuracy": 1e-3}, 4, 16),
-    ("kane.toml", {}, 6, 12),
+    ("fgm_wedge.toml", {}, 5, 16),                      # the quasi-static check decides (frequencies alone: 4)
+    ("fgm_wedge.toml", {"accuracy": 1e-3}, 3, 16),
+    ("kane.toml", {}, 5, 12),
 ])
 def test_response_estimate_is_honest(name, model, modes, ref_modes):
     """The estimate of the tip response within a factor 3 of the true error (never below a tenth of it), and
-    the true error within the accuracy. Measured: FGM wedge 6 modes 2.8e-5 vs 3.0e-5, 4 modes 3.1e-4 vs
-    3.4e-4. Kane 4 rad/s, 6 modes: the phase check's 3.3e-6 bounds a true 2.9e-7 (itself the time
-    integration's floor at rtol 1e-6): the phase term assumes the whole response vibrates, an upper bound
-    where it is mostly quasi-static, so only the lower bound is asserted there."""
+    the true error within the accuracy. Measured: FGM wedge 5 modes 9.4e-5 vs 9.7e-5, 3 modes (accuracy 1e-3)
+    8.4e-4 vs 7.5e-4. Kane 4 rad/s, 5 modes: the phase bound's 6.6e-6 bounds a true 1.6e-6: it weights each
+    mode's drift by its share of the quasi-static tip response and by the free vibration the spin-up leaves
+    in it (docs/model.md §8.5), both bounds, so only the lower bound is asserted there."""
     data = example(name, **model)
     run = api.simulate(case_from_dict(data))
     meta = run.metadata
@@ -60,9 +60,10 @@ def test_response_estimate_is_honest(name, model, modes, ref_modes):
 
 def test_slew_phase_check_refines():
     """examples/slew.toml under the default: the frequencies and the quasi-static response are converged
-    at 4 modes (1.7e-6), but 4 s of vibration at the first bending frequency turn its change into a phase
-    error of 1.4e-4 (measured history error of 4 modes 1.6e-4): the phase check refines, and the run is
-    within the accuracy of a 16-mode run."""
+    at 4 modes (1.7e-6), but the cycloidal profile's jerk steps ring the second bending mode (97 rad/s, above
+    the cutoff), whose frequency 4 modes put 0.55 % high: over 4 s its weighted phase bound is 3.2e-4
+    (measured history error of 4 modes 1.6e-4, at 97 rad/s): the phase bound refines (to 5 modes, 1.0e-5;
+    true 9e-6), and the run is within the accuracy of a 16-mode run."""
     data = example("slew.toml")
     run = api.simulate(case_from_dict(data))
     meta = run.metadata

@@ -84,7 +84,7 @@ def _true_error(build, options, choice, speed, cutoff, ref_modes=40):
     return float(np.max(np.abs(got.frequencies[i_got] - ref.frequencies[i_ref]) / ref.frequencies[i_ref]))
 
 
-@pytest.mark.parametrize("omega, accuracy, modes", [(50.0, 1e-4, 16), (50.0, 1e-3, 12), (4.0, 1e-4, 6)])
+@pytest.mark.parametrize("omega, accuracy, modes", [(50.0, 1e-4, 16), (50.0, 1e-3, 12), (4.0, 1e-4, 5)])
 def test_kane_choice_and_honest_estimate(omega, accuracy, modes):
     """Kane spin-up: the size chosen and its estimate within a factor 3 of the true error (40-mode reference).
 

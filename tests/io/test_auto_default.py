@@ -33,7 +33,7 @@ def kane(omega: float = 4.0, drop_modes: bool = True, **model) -> dict:
     return data
 
 
-@pytest.mark.parametrize("omega, modes", [(4.0, 6), (50.0, 16)])
+@pytest.mark.parametrize("omega, modes", [(4.0, 5), (50.0, 16)])
 def test_a_case_without_modes_is_auto(omega, modes):
     """No ``modes``: exactly the case ``modes = "auto"`` gives (request, options, choice): the runs of
     tests/analysis/test_convergence_auto.py (omega0 = 50 within 1e-3 of 24 modes) are the default's."""
@@ -60,7 +60,7 @@ def test_kane4_default_within_1e5_of_5_modes():
     err = np.max(np.abs(default.v_tip - five.v_tip)) / np.max(np.abs(five.v_tip))
     assert err <= 1e-5, err
     meta = default.metadata
-    assert meta["modes_choice"] == "auto" and meta["modes"] == default.model.options.modes == 6
+    assert meta["modes_choice"] == "auto" and meta["modes"] == default.model.options.modes == 5
     assert meta["modes_reached"] == 1 and meta["modes_estimated_error"] <= 1e-4
 
 

@@ -74,12 +74,12 @@ def test_fgm_figures_modes_are_converged(theory):
 
 
 def test_fig3_choice_per_speed():
-    """Fig. 3's SAMTB runs take the automatic choice: 6, 6, 6, 8, 10, 16 modes at 0.6 … 50 rad/s (each
-    reached; at 50 rad/s measured 8.2e-6 against 24 modes, docs/model.md §8.5), at most the 24 of the former
-    convergence scan's ladder."""
+    """Fig. 3's SAMTB runs take the automatic choice: 4, 4, 5, 6, 10, 16 modes at 0.6 … 50 rad/s (each
+    reached; history error against 24 modes measured 3.4e-6, 6.0e-6, 1.7e-6, 1.6e-5 at 0.6 … 8 rad/s, 6.3e-6 at 20 and
+    8.0e-6 at 50 rad/s, docs/model.md §8.5), at most the 24 of the former convergence scan's ladder."""
     from samtb.reproduce.kane import DURATION, RAMP_TIME, SPEEDS
 
     got = [converged_modes(kane_beam(), Hub(), ModelOptions(theory="timoshenko", modes=5), SpinUp(w, RAMP_TIME),
                            DURATION, 0.2) for w in SPEEDS]
     assert all(c.reached and c.response_error <= 1e-4 for c in got)
-    assert [c.modes for c in got] == [6, 6, 6, 8, 10, 16]
+    assert [c.modes for c in got] == [4, 4, 5, 6, 10, 16]

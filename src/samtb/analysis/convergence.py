@@ -12,8 +12,8 @@ for the sizes :data:`LADDER` (up to ``max_modes``). The *response-carrying* mode
   and the axial mode carry; at least the lowest mode is always kept;
 * plus the first axial (stretch-dominated) mode, which carries the centrifugal stretch.
 
-The size :math:`N_i` is chosen when the largest relative change of those frequencies to the next
-size :math:`N_{i+1}`, :math:`e_i = \max_k |\omega_k(N_{i+1}) - \omega_k(N_i)|/\omega_k(N_{i+1})`,
+The size :math:`N_i` is chosen when the largest relative change of those frequencies to the size it is
+compared with, :math:`N_{i+1}` = :func:`next_size` (the smallest ladder size at least two above), :math:`e_i = \max_k |\omega_k(N_{i+1}) - \omega_k(N_i)|/\omega_k(N_{i+1})`,
 is below ``accuracy``. :math:`e_i` is the estimated discretisation error of the chosen size: with
 the spectral convergence of the default basis :math:`\omega(N_{i+1})` is far closer to the limit
 than :math:`\omega(N_i)`, so :math:`e_i` estimates the error of :math:`N_i` itself (not of the
@@ -29,6 +29,27 @@ at 20 modes), so the estimate is the tail of the algebraic sequence,
 :math:`e_i = \delta_i / (1 - (N_i/N_{i+1})^p)`, :math:`\delta_i` the change, with the conservative order
 :data:`ALGEBRAIC_ORDER` (:math:`p = 2`; measured :math:`p \approx 3` on the NREL 5-MW blade's first
 edgewise frequency, 12 … 48 modes): the geometric sum of the changes still to come.
+
+The phase bound. A vibrating mode (below the cutoff) whose frequency changes by :math:`\delta\omega_k` to the
+next size drifts in phase by :math:`\delta\omega_k T` over the duration :math:`T`; the tip error this causes is
+that phase times the mode's *vibration* amplitude, not times the peak response. For a prescribed hub motion
+without loads that starts in equilibrium the hub acceleration :math:`F(t) = \ddot\theta(t)` is the only
+excitation, and the single-mode model :math:`\ddot\eta + \omega^2\eta = -bF(t)`, :math:`\eta(0) = \dot\eta(0) = 0`,
+splits exactly (integration by parts of Duhamel's integral) into the quasi-static response :math:`-bF(t)/\omega^2`
+and a vibration of amplitude :math:`(b/\omega^2)\,a(t)`,
+
+.. math::
+
+    a(t) = \Bigl|F(t) + i\omega e^{i\omega t}\int_0^t F(s)e^{-i\omega s}\,ds\Bigr|,
+
+so the vibration's share of the quasi-static peak is :math:`w_k = \max_t a(t) / \max_t|F|` at
+:math:`\omega = \omega_k` (:func:`vibration_share`): small for a motion slow against the mode
+(Kane's 15 s spin-up on a 3.3 rad/s mode: :math:`w_1 \approx 0.02`), about 1 for an abrupt one. The phase
+bound is :math:`\max_k w_k\,|\delta\omega_k|\,T`. It is a bound for the lowest mode, which carries the
+quasi-static peak, and conservative for the higher ones (their quasi-static share of the peak is smaller).
+Anything else that excites vibration — loads (gravity), a feedback or free hub, a start out of equilibrium
+— gets :math:`w_k = 1`, the unweighted bound. The after-run check (:mod:`samtb.analysis.aposteriori`)
+measures the drift the run actually has.
 """
 
 from __future__ import annotations
@@ -40,11 +61,13 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["LADDER", "DEFAULT_ACCURACY", "DEFAULT_MAX_MODES", "AutoModes", "ModeChoice", "motion_time_scale",
-           "cutoff_frequency", "tail_factor", "next_size", "smooth_model", "choose_modes", "choose_modes_for_frequencies", "converged_value"]
+__all__ = ["LADDER", "DEFAULT_ACCURACY", "DEFAULT_MAX_MODES", "AutoModes", "ModeChoice", "motion_time_scale", "hub_samples", "choose_run_modes",
+           "cutoff_frequency", "tail_factor", "vibration_share", "Excitation", "next_size", "smooth_model", "choose_modes", "choose_modes_for_frequencies", "converged_value"]
 
-#: the sizes (modes per field) tried, smallest first; ``max_modes`` truncates (and ends) the ladder
-LADDER = (4, 6, 8, 10, 12, 16, 20, 24, 28, 32, 40)
+#: the sizes (modes per field) tried, smallest first; ``max_modes`` truncates (and ends) the ladder. Every size
+#: from 3 to 6: the examples' converged sizes lie there (3 for the robot arm, 5 for the Kane spin-up at 4 rad/s),
+#: and a step of one mode costs a run less than the 20 % that skipping to the next even size would
+LADDER = (3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 28, 32, 40)
 #: relative accuracy of the response-carrying frequencies (docs/case-files.md [model] accuracy)
 DEFAULT_ACCURACY = 1e-4
 #: the algebraic convergence order assumed for a model with interior kinks (module docstring): the error of a
@@ -67,6 +90,85 @@ class AutoModes:
     #: after a time simulation, check the run against the next size (``[model] check``;
     #: :mod:`samtb.analysis.aposteriori`, docs/model.md §8.5 "After the run")
     check: bool = True
+
+
+@dataclass(frozen=True, eq=False)
+class Excitation:
+    """The hub acceleration ``accel`` [rad/s^2] of a prescribed motion at the evenly spaced times ``t`` [s] (from
+    0): the only excitation of a case without loads that starts in equilibrium (module docstring, the phase
+    bound)."""
+
+    t: np.ndarray
+    accel: np.ndarray
+
+    def shares(self, omegas) -> np.ndarray:
+        """:func:`vibration_share` of this excitation at ``omegas`` [rad/s]."""
+        return vibration_share(self.t, self.accel, omegas)
+
+    def bound(self, omegas) -> np.ndarray:
+        """The bound of :func:`vibration_share` alone (cheaper; no integration)."""
+        return vibration_share(self.t, self.accel, omegas, exact=False)
+
+
+#: Gauss-Legendre rule on [0, 1] for the Filon moments of :func:`vibration_share` (exact to round-off for
+#: omega h <= FILON_MAX)
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(48)
+_GL_NODES, _GL_WEIGHTS = 0.5 * (_GL_NODES + 1.0), 0.5 * _GL_WEIGHTS
+#: the largest omega h (samples' step h) at which :func:`vibration_share` integrates; above, the bound
+FILON_MAX = 20.0
+
+
+def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
+    r"""The free vibration a hub acceleration leaves in a mode of frequency ``omega``, over its quasi-static peak.
+
+    For :math:`\ddot\eta + \omega^2\eta = -bF(t)` from rest, integration by parts of Duhamel's integral splits
+    :math:`\eta` exactly into a slowly varying part, :math:`-(b/\omega^2)(F + \ldots)`, and a free vibration of
+    amplitude :math:`(b/\omega^2)|a(t)|`,
+
+    .. math::
+
+        a(t) = F(t) - \tfrac{i}{\omega}F'(t) + i\omega e^{i\omega t}\int_0^t F e^{-i\omega s}ds
+             = F(0) - \tfrac{i}{\omega}F'(0) - \tfrac{i}{\omega}e^{i\omega t}\int_0^t e^{-i\omega s}\,dF'(s),
+        \qquad |a| \le |F(0)| + \frac{|F'(0)| + \mathrm{TV}(F')}{\omega}
+
+    (the term :math:`-iF'/\omega` removes the first slow correction, which does not oscillate;
+    :math:`\mathrm{TV}(F')` the total variation of :math:`F'`, its jumps included: the bound holds at any
+    frequency). Returns :math:`w = \max_t|a|/\max_t|F|`. With ``exact`` the integral is Filon's: F between
+    samples the cubic Hermite interpolant of F and F' (F' by finite differences), integrated against
+    :math:`e^{-i\omega s}` exactly (moments by a 48-point Gauss rule), so that it holds at any
+    :math:`\omega h \le` :data:`FILON_MAX` (h the samples' step) — a slow input leaves a free vibration far
+    below its quasi-static size, which this resolves (Kane's 15 s spin-up: :math:`w = 4.9\cdot10^{-5}` at
+    60 rad/s, the asymptotic :math:`(2\pi/\tau)^2/\omega^2`); capped by the bound, which alone is used above.
+    1 when :math:`F \equiv 0` (any vibration then comes from elsewhere: no weighting) or ``omega`` is not
+    positive. It may exceed 1: a step of F rings at its quasi-static size. ``omega`` a float or an array (the
+    result has its shape).
+    """
+    t = np.asarray(t, float)
+    f = np.asarray(accel, float)
+    w = np.atleast_1d(np.asarray(omega, float))
+    out = np.ones(w.shape)
+    peak = float(np.max(np.abs(f))) if f.size else 0.0
+    if not peak > 0.0 or f.size < 3:
+        return out if np.ndim(omega) else float(out[0])
+    h = float(t[1] - t[0])
+    d1 = np.gradient(f, t)
+    good = (w > 0) & np.isfinite(w)
+    wg = np.where(good, w, 1.0)
+    bound = (abs(f[0]) + (abs(d1[0]) + float(np.sum(np.abs(np.diff(d1))))) / wg) / peak
+    out[good] = bound[good]
+    use = good & (w * h <= FILON_MAX) & bool(exact)
+    if np.any(use):
+        we = w[use][:, None]
+        u = _GL_NODES
+        e = np.exp(-1j * (we * h) * u) * _GL_WEIGHTS                  # (n_omega, 48)
+        h00, h10 = e @ (2 * u**3 - 3 * u**2 + 1), e @ (u**3 - 2 * u**2 + u)
+        h01, h11 = e @ (-2 * u**3 + 3 * u**2), e @ (u**3 - u**2)
+        piece = (h * np.exp(-1j * we * t[:-1])
+                 * (f[:-1] * h00[:, None] + h * d1[:-1] * h10[:, None] + f[1:] * h01[:, None] + h * d1[1:] * h11[:, None]))
+        integral = np.concatenate([np.zeros((we.shape[0], 1)), np.cumsum(piece, axis=1)], axis=1)
+        a = np.abs(f - 1j * d1 / we + 1j * we * np.exp(1j * we * t) * integral)
+        out[use] = np.minimum(np.max(a, axis=1) / peak, bound[use])
+    return out if np.ndim(omega) else float(out[0])
 
 
 @dataclass(frozen=True)
@@ -159,10 +261,18 @@ def cutoff_frequency(tau: float) -> float:
     return CUTOFF_FACTOR * 2.0 * math.pi / float(tau)
 
 
-def next_size(modes: int) -> int | None:
-    """The ladder size after ``modes`` (the smallest of :data:`LADDER` above it), None above the ladder: the
-    size the a-posteriori check of a run compares with (:mod:`samtb.analysis.aposteriori`)."""
-    larger = [n for n in LADDER if n > int(modes)]
+#: a size is compared with the smallest ladder size at least this much larger (:func:`next_size`)
+STEP = 2
+
+
+def next_size(modes: int, sizes=None) -> int | None:
+    """The size ``modes`` is compared with: the smallest of ``sizes`` (default :data:`LADDER`) at least
+    :data:`STEP` = 2 above it, None if there is none. Two, not one: a field's polynomial basis refines a mode
+    in pairs of shapes, and one more shape can leave a frequency on a plateau (measured on
+    examples/articulated_blade.toml, the axial mode at 20 rad/s: 4.4e-8, 5.4e-8, 4.1e-8, 7.4e-9 off at 5, 6, 7
+    and 8 modes, so 5 against 6 would claim 9e-9). Also the size the a-posteriori check of a run compares
+    with (:mod:`samtb.analysis.aposteriori`)."""
+    larger = [n for n in (LADDER if sizes is None else sizes) if n >= int(modes) + STEP]
     return larger[0] if larger else None
 
 
@@ -172,12 +282,37 @@ def _ladder(max_modes: int) -> list[int]:
 
 
 def _coupled(build: Callable, options, modes: int, speed: float):
-    """The coupled modes at ``speed`` and the quasi-static tip response (:func:`static_tip`) of ``modes``."""
+    """The coupled modes at ``speed``, the quasi-static tip response (:func:`static_tip`) and the tip
+    participation of the undamped modes (:func:`tip_participation`) of ``modes``."""
     from samtb.analysis.coupled import coupled_modes, linearise
 
     model = build(replace(options, modes=modes))
     lin = linearise(model, speed)
-    return coupled_modes(lin), static_tip(model, lin)
+    return coupled_modes(lin), static_tip(model, lin), tip_participation(model, lin)
+
+
+def tip_participation(model, lin) -> tuple[np.ndarray, np.ndarray]:
+    r"""The undamped modes' frequencies :math:`\omega_k` [rad/s] (ascending, positive) and quasi-static tip
+    deflections per unit hub acceleration :math:`p_k` [m s^2/rad] about the linearisation ``lin``.
+
+    :math:`K\phi_k = \omega_k^2 M\phi_k` (``lin.stiffness``, the flexible mass block at the reference state;
+    mass-normalised, gyroscopic coupling left out), :math:`p_k = (J_y\phi_k)(\phi_k^T f)/\omega_k^2` with
+    :math:`f = -\mathcal M_{q\theta}` as in :func:`static_tip`: the modal expansion of the quasi-static tip
+    response, :math:`\sum_k p_k = J_y K^{-1} f`. Empty when the eigenproblem fails.
+    """
+    from scipy.linalg import eigh
+
+    mass, _ = model.mass_and_bias(lin.q_ref, np.zeros_like(lin.q_ref), lin.speed)
+    mass = np.asarray(mass)
+    k = 0.5 * (lin.stiffness + lin.stiffness.T)
+    try:
+        lam, phi = eigh(k, mass[1:, 1:])
+    except (np.linalg.LinAlgError, ValueError):
+        return np.zeros(0), np.zeros(0)
+    keep = lam > 0.0
+    lam, phi = lam[keep], phi[:, keep]
+    tip = model.tip_jacobian(lin.q_ref)[1] @ phi
+    return np.sqrt(lam), tip * (phi.T @ -mass[1:, 0]) / lam
 
 
 def static_tip(model, lin) -> float:
@@ -234,7 +369,8 @@ def tail_factor(n_coarse: int, n_fine: int, smooth: bool) -> float:
 
 
 def choose_modes(build: Callable, options, speed: float, tau: float, request: AutoModes,
-                 duration: float | None = None, smooth: bool = True) -> ModeChoice:
+                 duration: float | None = None, smooth: bool = True,
+                 excitation: Excitation | None = None) -> ModeChoice:
     """Choose the modes per field for a time simulation (module docstring; docs/model.md §8.5).
 
     ``build(options)`` returns the case's :class:`~samtb.model.equations.Model` for ``options`` (only
@@ -243,14 +379,26 @@ def choose_modes(build: Callable, options, speed: float, tau: float, request: Au
     ``duration`` [s]: the simulated time, over which the vibrating modes' frequency changes accumulate a
     phase error (:attr:`ModeChoice.phase_error`, also held to ``accuracy``); None: not checked.
     ``smooth``: False for a model with interior kinks (algebraic convergence: :func:`tail_factor`).
+    ``excitation``: the hub acceleration when it is the only excitation (module docstring, the phase bound):
+    each mode's phase drift is weighted by its :func:`vibration_share`; None: weight 1.
     """
     start = time.perf_counter()
     cutoff = cutoff_frequency(tau)
     sizes = _ladder(request.max_modes)
-    prev, prev_static = _coupled(build, options, sizes[0], speed)
-    history, tracked, static_err, static = [], 1, math.inf, prev_static
-    for n_coarse, n_fine in zip(sizes, sizes[1:]):
-        fine, static = _coupled(build, options, n_fine, speed)
+    computed = {}
+
+    def at(n):
+        if n not in computed:
+            computed[n] = _coupled(build, options, n, speed)
+        return computed[n]
+
+    history, tracked, static_err, static, phase = [], 1, math.nan, math.nan, math.nan
+    for n_coarse in sizes:
+        n_fine = next_size(n_coarse, sizes)
+        if n_fine is None:
+            break
+        prev, prev_static, prev_modal = at(n_coarse)
+        fine, static, modal = at(n_fine)
         idx = _tracked(fine, cutoff)
         tracked = idx.size
         # the coarse set: the same modes by rank in the coarse basis (ranks agree below the cutoff and for
@@ -260,22 +408,67 @@ def choose_modes(build: Callable, options, speed: float, tau: float, request: Au
         tail = tail_factor(n_coarse, n_fine, smooth)
         err = tail * _change(fine.frequencies[idx], coarse)
         static_err = tail * _static_change(static, prev_static)
-        phase = tail * _phase(fine, prev, cutoff, duration)
+        if excitation is None:
+            phase = tail * _phase(fine, prev, cutoff, duration)
+        else:
+            phase = tail * _weighted_phase(modal, prev_modal, static, duration, excitation, request.accuracy / tail)
         history.append((n_coarse, err))
         if err <= request.accuracy and static_err <= request.accuracy and not phase > request.accuracy:
             return ModeChoice(n_coarse, err, request.accuracy, True, float(speed), cutoff, tracked,
                               tuple(history), time.perf_counter() - start, static_err, static, phase)
-        prev, prev_static = fine, static
+    if not history:    # max_modes below the ladder's second size: nothing to compare with
+        at(sizes[-1])
     last = history[-1][1] if history else math.inf
     history.append((sizes[-1], last))
     return ModeChoice(sizes[-1], last, request.accuracy, False, float(speed), cutoff, tracked, tuple(history),
-                      time.perf_counter() - start, static_err if history[:-1] else math.nan, static,
-                      phase if history[:-1] else math.nan)
+                      time.perf_counter() - start, static_err, static, phase)
 
 
-def _phase(fine, coarse, cutoff: float, duration: float | None) -> float:
-    """max_k |omega_k(fine) - omega_k(coarse)| * duration [rad] over the modes below ``cutoff`` (ranks agree);
-    NaN without a duration, inf when the coarse basis lacks one of them."""
+def _weighted_phase(fine, coarse, static: float, duration: float | None, excitation: Excitation,
+                    accuracy: float) -> float:
+    """The phase bound of a hub-driven run (module docstring): max_k r_k w_k min(2, |omega_k(fine) -
+    omega_k(coarse)| T) over every undamped mode of the finer size (:func:`tip_participation`), r_k =
+    min(1, |p_k / static|) the mode's share of the quasi-static tip response, w_k its :func:`vibration_share`
+    (its bound first; the integrated share only for the modes whose bound exceeds ``accuracy`` / 10); a mode the coarse basis lacks counts as fully out of phase (2). NaN without a duration."""
+    if duration is None:
+        return math.nan
+    omega, part = fine
+    if not omega.size:
+        return math.inf
+    coarse_omega = coarse[0]
+    drift = np.full(omega.size, 2.0)
+    m = min(omega.size, coarse_omega.size)
+    drift[:m] = np.minimum(2.0, np.abs(coarse_omega[:m] - omega[:m]) * float(duration))
+    if math.isfinite(static) and static != 0.0:
+        share = np.minimum(1.0, np.abs(part / static))
+    else:
+        share = np.ones(omega.size)
+    value = share * excitation.bound(omega) * drift
+    sharpen = value > 0.1 * accuracy
+    if np.any(sharpen):
+        value[sharpen] = share[sharpen] * excitation.shares(omega[sharpen]) * drift[sharpen]
+    return float(np.max(value))
+
+
+def choose_run_modes(build: Callable, options, motion, duration: float, output_step: float, request: AutoModes,
+                     smooth: bool = True, hub_only: bool = True, samples=None) -> ModeChoice:
+    """:func:`choose_modes` for a run of ``motion`` over ``duration`` [s]: at its peak hub speed, with the cutoff
+    of its time scale (:func:`motion_time_scale`, else ``output_step``) and the phase bound over ``duration``.
+
+    ``hub_only``: the hub acceleration is the only excitation (no loads, a start in equilibrium); then the
+    phase bound of a prescribed motion is weighted by each mode's :func:`vibration_share` (module docstring).
+    ``samples``: :func:`hub_samples` of ``motion`` when the caller has them. The one recipe of
+    ``api.case_modes`` and the reproduction's runs.
+    """
+    speed, excitation = hub_samples(motion, duration) if samples is None else samples
+    return choose_modes(build, options, speed, motion_time_scale(motion, output_step), request, float(duration),
+                        smooth=smooth, excitation=excitation if hub_only else None)
+
+
+def _phase(fine, coarse, cutoff: float, duration: float | None, excitation: Excitation | None = None) -> float:
+    """max_k w_k |omega_k(fine) - omega_k(coarse)| * duration [rad] over the modes below ``cutoff`` (ranks agree),
+    w_k the mode's :func:`vibration_share` of the ``excitation`` at omega_k(fine) (1 without one); NaN without a
+    duration, inf when the coarse basis lacks one of them."""
     if duration is None:
         return math.nan
     f = fine.frequencies
@@ -286,7 +479,10 @@ def _phase(fine, coarse, cutoff: float, duration: float | None) -> float:
     ic = np.flatnonzero((c < cutoff) & (c > 0))
     if ic.size < idx.size:
         return math.inf
-    return float(np.max(np.abs(c[ic[:idx.size]] - f[idx])) * float(duration))
+    drift = np.abs(c[ic[:idx.size]] - f[idx]) * float(duration)
+    if excitation is not None:
+        drift = drift * excitation.shares(f[idx])
+    return float(np.max(drift))
 
 
 def choose_modes_for_frequencies(solve: Callable, speeds, count: int, request: AutoModes,
@@ -294,25 +490,33 @@ def choose_modes_for_frequencies(solve: Callable, speeds, count: int, request: A
     """Choose the modes per field so that each of the lowest ``count`` frequencies at each speed converges.
 
     ``solve(modes, speed)`` returns the frequencies (ascending) of the analysed model with ``modes`` per
-    field at ``speed``; the size chosen is the smallest on the ladder whose change to the next is below
-    ``accuracy`` for every reported frequency at every speed (one basis for the whole table).
+    field at ``speed``; the size chosen is the smallest on the ladder whose change to the size it is compared
+    with (:func:`next_size`) is below ``accuracy`` for every reported frequency at every speed (one basis for the whole table).
     ``smallest``: the least admissible size (a basis must hold ``count`` modes); ``smooth`` as in
     :func:`choose_modes`.
     """
     start = time.perf_counter()
     speeds = [float(w) for w in np.atleast_1d(speeds)]
     sizes = [n for n in _ladder(request.max_modes) if n >= smallest] or [int(request.max_modes)]
-    prev = [np.asarray(solve(sizes[0], w), float) for w in speeds]
+    computed = {}
+
+    def at(n):
+        if n not in computed:
+            computed[n] = [np.asarray(solve(n, w), float) for w in speeds]
+        return computed[n]
+
     history = []
-    for n_coarse, n_fine in zip(sizes, sizes[1:]):
-        fine = [np.asarray(solve(n_fine, w), float) for w in speeds]
+    for n_coarse in sizes:
+        n_fine = next_size(n_coarse, sizes)
+        if n_fine is None:
+            break
+        prev, fine = at(n_coarse), at(n_fine)
         err = tail_factor(n_coarse, n_fine, smooth) * max(
             _change(f[:count], p[:count]) if p.size >= count else math.inf for f, p in zip(fine, prev))
         history.append((n_coarse, err))
         if err <= request.accuracy:
             return ModeChoice(n_coarse, err, request.accuracy, True, max(speeds), math.inf, count,
                               tuple(history), time.perf_counter() - start)
-        prev = fine
     last = history[-1][1] if history else math.inf
     history.append((sizes[-1], last))
     return ModeChoice(sizes[-1], last, request.accuracy, False, max(speeds), math.inf, count, tuple(history),
@@ -329,20 +533,42 @@ def smooth_model(beam, point_masses=()) -> bool:
     return not any(pm.position < beam.length * (1.0 - 1e-12) for pm in point_masses)
 
 
+#: the samples of a prescribed motion over the duration (peak speed, :class:`Excitation`)
+MOTION_SAMPLES = 4001
+
+
+def _is_prescribed(motion) -> bool:
+    """A prescribed hub motion (``motion(t)`` gives angle, speed, acceleration), not a free or pd hub."""
+    return not (hasattr(motion, "reference") or hasattr(motion, "initial_speed"))
+
+
+def _motion_samples(motion, duration: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t, (S, 3) angle, speed, acceleration) of a prescribed motion on MOTION_SAMPLES points of [0, duration]."""
+    t = np.linspace(0.0, float(duration), MOTION_SAMPLES)
+    return t, np.array([motion(x) for x in t], dtype=float).reshape(t.size, 3)
+
+
 def peak_speed(motion, duration: float) -> float:
     """The largest |hub speed| [rad/s] of a motion over [0, duration].
 
-    A prescribed motion (``motion(t)`` gives angle, speed, acceleration) is sampled on 4001 points of
+    A prescribed motion (``motion(t)`` gives angle, speed, acceleration) is sampled on MOTION_SAMPLES points of
     [0, duration]; a free or pd hub (its speed is an outcome) gives its ``initial_speed`` (a pd hub also
     its reference's peak speed).
     """
-    t = np.linspace(0.0, float(duration), 4001)
+    return hub_samples(motion, duration)[0]
+
+
+def hub_samples(motion, duration: float) -> tuple[float, Excitation | None]:
+    """The peak |hub speed| [rad/s] (:func:`peak_speed`) and, for a prescribed motion, its hub acceleration as
+    an :class:`Excitation` (None for a free or pd hub), from one sampling of the motion."""
     if hasattr(motion, "reference"):          # pd hub: the reference it follows
+        t = np.linspace(0.0, float(duration), MOTION_SAMPLES)
         speeds = [abs(float(motion.reference(x)[1])) for x in t]
-        return max(max(speeds), abs(float(getattr(motion, "initial_speed", 0.0))))
+        return max(max(speeds), abs(float(getattr(motion, "initial_speed", 0.0)))), None
     if hasattr(motion, "initial_speed"):      # a free hub
-        return abs(float(motion.initial_speed))
-    return max(abs(float(motion(x)[1])) for x in t)
+        return abs(float(motion.initial_speed)), None
+    t, hist = _motion_samples(motion, duration)
+    return float(np.max(np.abs(hist[:, 1]))), Excitation(t, hist[:, 2].copy())
 
 
 def converged_value(evaluate: Callable, request: AutoModes, smallest: int = 1) -> tuple[int, float]:

@@ -292,13 +292,12 @@ def converged_modes(beam: Beam, hub: Hub, options: ModelOptions, motion, duratio
     """
     import pickle
 
-    from samtb.analysis.convergence import AutoModes, choose_modes, motion_time_scale, peak_speed, smooth_model
+    from samtb.analysis.convergence import AutoModes, choose_run_modes, smooth_model
 
     key = pickle.dumps((beam, hub, replace(options, modes=1), motion, float(duration), float(output_step)), protocol=4)
-    if key not in _CONVERGED:
-        _CONVERGED[key] = choose_modes(lambda o: build_model(beam, hub, o), options, peak_speed(motion, duration),
-                                       motion_time_scale(motion, output_step), AutoModes(), float(duration),
-                                       smooth=smooth_model(beam))
+    if key not in _CONVERGED:   # the reproduced runs have no loads and start from rest: hub-driven only
+        _CONVERGED[key] = choose_run_modes(lambda o: build_model(beam, hub, o), options, motion, duration,
+                                           output_step, AutoModes(), smooth=smooth_model(beam))
     return _CONVERGED[key]
 
 

@@ -11,8 +11,8 @@ and so the model is correct.
 
 * SAMTB (``theory = "timoshenko"``, default basis) with the number of modes
   of ``[model] modes = "auto"`` at accuracy 1e-4
-  (:func:`~samtb.reproduce.common.converged_modes`, docs/model.md §8.5: 6, 6,
-  6, 8, 10, 16 modes; the root boundary layer of width :math:`\sqrt{EI/N}` at
+  (:func:`~samtb.reproduce.common.converged_modes`, docs/model.md §8.5: 4, 4,
+  5, 6, 10, 16 modes; the root boundary layer of width :math:`\sqrt{EI/N}` at
   ω0 = 50 rad/s needs 16 — docs/model.md §8); a full run adds the former
   convergence scan (5, 8, 12, 16, 20, 24 modes until the history changes by
   less than :data:`~samtb.reproduce.common.CONVERGED` of its peak) as evidence;
@@ -63,7 +63,7 @@ DURATION = 30.0
 MODE_LADDER = (5, 8, 12, 16, 20, 24)
 #: the sizes the former convergence scan picked (change of the history to the next size < CONVERGED = 1e-3);
 #: the figure now runs on the automatic choice at accuracy 1e-4 (:func:`~samtb.reproduce.common.converged_modes`:
-#: 6, 6, 6, 8, 10, 16 modes at these speeds), kept for reference
+#: 4, 4, 5, 6, 10, 16 modes at these speeds), kept for reference
 QUICK_MODES = {0.6: 5, 2.0: 5, 4.0: 5, 8.0: 8, 20.0: 12, 50.0: 20}
 CROSSCHECK_SPEEDS = (4.0, 50.0)
 #: modes of the first-order (linearised) model of ref. [9]: its peak is converged (8 vs 12: < 1e-8 at 50 rad/s)
