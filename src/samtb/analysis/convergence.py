@@ -56,7 +56,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -94,16 +94,31 @@ class AutoModes:
 
 @dataclass(frozen=True, eq=False)
 class Excitation:
-    """The hub acceleration ``accel`` [rad/s^2] of a prescribed motion at the evenly spaced times ``t`` [s] (from
-    0): the only excitation of a case without loads that starts in equilibrium (module docstring, the phase
-    bound)."""
+    """The hub acceleration ``accel`` [rad/s^2] of a prescribed ``motion`` at the evenly spaced times ``t`` [s]
+    (from 0): the only excitation of a case without loads that starts in equilibrium (module docstring, the phase
+    bound). :meth:`shares` resamples the motion where a frequency needs finer samples (:data:`FILON_MAX`), over
+    the span where the acceleration is nonzero (the free vibration does not change after the input ends), with
+    at most :data:`MAX_MOTION_SAMPLES` samples."""
 
     t: np.ndarray
     accel: np.ndarray
+    motion: object = None
+    _resampled: dict = field(default_factory=dict, repr=False, compare=False)
 
     def shares(self, omegas) -> np.ndarray:
         """:func:`vibration_share` of this excitation at ``omegas`` [rad/s]."""
-        return vibration_share(self.t, self.accel, omegas)
+        omegas = np.asarray(omegas, float)
+        t, accel = self.t, self.accel
+        if self.motion is not None and omegas.size and float(np.max(omegas)) * (t[1] - t[0]) > FILON_MAX:
+            nonzero = np.flatnonzero(accel != 0.0)
+            end = float(t[min(nonzero[-1] + 1, t.size - 1)]) if nonzero.size else float(t[-1])
+            count = min(MAX_MOTION_SAMPLES, int(math.ceil(float(np.max(omegas)) * end / FILON_MAX)) + 1)
+            if count > t.size * end / t[-1]:
+                if count not in self._resampled:
+                    fine = np.linspace(0.0, end, count)
+                    self._resampled[count] = (fine, np.array([self.motion(x)[2] for x in fine], dtype=float))
+                t, accel = self._resampled[count]
+        return vibration_share(t, accel, omegas)
 
     def bound(self, omegas) -> np.ndarray:
         """The bound of :func:`vibration_share` alone (cheaper; no integration)."""
@@ -114,8 +129,12 @@ class Excitation:
 #: omega h <= FILON_MAX)
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(48)
 _GL_NODES, _GL_WEIGHTS = 0.5 * (_GL_NODES + 1.0), 0.5 * _GL_WEIGHTS
-#: the largest omega h (samples' step h) at which :func:`vibration_share` integrates; above, the bound
-FILON_MAX = 20.0
+#: the largest omega h (samples' step h) at which :func:`vibration_share` integrates; above, the bound. At 0.5 the
+#: integrated share of a spin-up is within 0.2 % of the closed form (tests/analysis/test_vibration_share.py);
+#: beyond, the interpolant smooths the jumps of F'' that ring the mode (1.5 % at omega h = 1, 25 % low at 3)
+FILON_MAX = 0.5
+#: the most samples :meth:`Excitation.shares` evaluates a motion on (about 12 ms)
+MAX_MOTION_SAMPLES = 16001
 
 
 def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
@@ -135,7 +154,7 @@ def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
     :math:`\mathrm{TV}(F')` the total variation of :math:`F'`, its jumps included: the bound holds at any
     frequency). Returns :math:`w = \max_t|a|/\max_t|F|`. With ``exact`` the integral is Filon's: F between
     samples the cubic Hermite interpolant of F and F' (F' by finite differences), integrated against
-    :math:`e^{-i\omega s}` exactly (moments by a 48-point Gauss rule), so that it holds at any
+    :math:`e^{-i\omega s}` exactly (moments by a 48-point Gauss rule), accurate to 0.2 % up to
     :math:`\omega h \le` :data:`FILON_MAX` (h the samples' step) — a slow input leaves a free vibration far
     below its quasi-static size, which this resolves (Kane's 15 s spin-up: :math:`w = 4.9\cdot10^{-5}` at
     60 rad/s, the asymptotic :math:`(2\pi/\tau)^2/\omega^2`); capped by the bound, which alone is used above.
@@ -568,7 +587,7 @@ def hub_samples(motion, duration: float) -> tuple[float, Excitation | None]:
     if hasattr(motion, "initial_speed"):      # a free hub
         return abs(float(motion.initial_speed)), None
     t, hist = _motion_samples(motion, duration)
-    return float(np.max(np.abs(hist[:, 1]))), Excitation(t, hist[:, 2].copy())
+    return float(np.max(np.abs(hist[:, 1]))), Excitation(t, hist[:, 2].copy(), motion)
 
 
 def converged_value(evaluate: Callable, request: AutoModes, smallest: int = 1) -> tuple[int, float]:

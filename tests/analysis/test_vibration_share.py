@@ -1,0 +1,71 @@
+"""The free-vibration share of a hub acceleration (:func:`samtb.analysis.convergence.vibration_share`), which
+weights the a-priori phase bound of ``[model] modes = "auto"`` (docs/model.md §8.5), against closed forms.
+
+Reference: the undamped single-mode response to -bF(t) from rest. For the spin-up acceleration
+F = A (1 - cos(Omega t)) on [0, tau], Omega = 2 pi / tau, zero after (paper eq. 23 differentiated twice), the
+free vibration after the ramp has the exact amplitude (b / omega^2) |omega int_0^tau F e^{-i omega s} ds| =
+(b / omega^2) 2A |sin(omega tau / 2)| Omega^2 / |omega^2 - Omega^2|; over the quasi-static peak 2A b / omega^2
+that is w = |sin(omega tau / 2)| Omega^2 / |omega^2 - Omega^2|, the largest free vibration of the run at the
+frequencies where the sine is 1 (during the ramp it is Omega^2 / (2 omega^2), from the jump of F'' at t = 0).
+A step of F rings at its quasi-static size: w = 1.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from samtb import api
+from samtb.analysis.convergence import Excitation, vibration_share
+from samtb.io.case import case_from_dict
+from samtb.model.motion import SpinUp
+
+from tests.conftest import EXAMPLES, load_example
+
+TAU, OMEGA0, DURATION = 15.0, 4.0, 30.0
+
+
+def spin_up(samples: int) -> Excitation:
+    t = np.linspace(0.0, DURATION, samples)
+    motion = SpinUp(OMEGA0, TAU)
+    return Excitation(t, np.array([motion(x)[2] for x in t]), motion)
+
+
+def closed_form(omega: float) -> float:
+    big = 2.0 * math.pi / TAU
+    return abs(math.sin(omega * TAU / 2.0)) * big**2 / abs(omega**2 - big**2)
+
+
+@pytest.mark.parametrize("k, samples", [(3, 4001), (7, 4001), (25, 4001), (101, 4001), (101, 401)])
+def test_spin_up_share_is_the_closed_form(k, samples):
+    """At omega = (2k + 1) pi / tau (sin = 1) the share is the closed form to 1 % (Filon's integral: the cubic
+    Hermite interpolant of F integrated exactly; 0.2 % measured up to omega h = 0.5, where a plain
+    trapezoidal rule would be off by (omega h)^2 / 12 of the peak, 200 times the value at k = 101). With 401
+    samples (omega h = 1.6 at k = 101) the motion is resampled over its ramp to omega h <= 0.5."""
+    omega = (2 * k + 1) * math.pi / TAU
+    got = spin_up(samples).shares(np.array([omega]))[0]
+    assert got == pytest.approx(closed_form(omega), rel=1e-2)
+
+
+def test_bound_holds_and_step_rings_fully():
+    """The bound |F(0)| + (|F'(0)| + TV(F')) / omega is never below the integrated share; a step of F
+    (constant hub acceleration from t = 0) leaves a free vibration as large as its quasi-static response."""
+    exc = spin_up(4001)
+    omegas = np.geomspace(0.5, 5000.0, 40)
+    assert np.all(exc.bound(omegas) >= exc.shares(omegas) * (1 - 1e-12))
+    t = np.linspace(0.0, 10.0, 2001)
+    assert vibration_share(t, np.ones_like(t), 7.0) == pytest.approx(1.0, rel=1e-9)
+    assert vibration_share(t, np.zeros_like(t), 7.0) == 1.0      # no hub acceleration: no weighting
+
+
+def test_weighting_only_where_the_hub_is_the_only_excitation():
+    """Loads (the robot arm's gravity) or a pd hub: the phase bound is not weighted (docs/model.md §8.5)."""
+    def case(name):
+        data = load_example(name)
+        data["model"]["modes"] = "auto"
+        return case_from_dict(data, base_dir=EXAMPLES)
+
+    kane, arm = case("kane.toml"), case("robot_arm.toml")
+    assert api._hub_only(kane, kane.motion) and not api._hub_only(arm, arm.motion)
