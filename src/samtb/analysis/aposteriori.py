@@ -99,16 +99,21 @@ def embed(small, large) -> np.ndarray:
     return np.asarray(idx, int)
 
 
-def _perturbation(mass, damping, stiffness, force, t) -> np.ndarray:
-    r"""The correction :math:`\delta(t)` of :math:`M\ddot\delta + D\dot\delta + K_T(t)\delta = f(t)` at the times ``t``.
+def _newmark_coefficients(h):
+    r"""Newmark's coefficients for the steps ``h`` (array): :math:`1/(\beta h^2)`, :math:`1/(\beta h)`,
+    :math:`1/(2\beta) - 1` (the mass predictor) and :math:`\gamma/(\beta h)`, :math:`\gamma/\beta - 1`,
+    :math:`h(\gamma/(2\beta) - 1)` (the damping predictor), with :math:`\gamma` = :data:`NEWMARK_GAMMA`,
+    :math:`\beta = (\gamma + 1/2)^2/4`."""
+    g = NEWMARK_GAMMA
+    b = 0.25 * (g + 0.5) ** 2
+    h = np.asarray(h, float)
+    return (1.0 / (b * h * h), 1.0 / (b * h), np.full_like(h, 0.5 / b - 1.0),
+            g / (b * h), np.full_like(h, g / b - 1.0), h * (0.5 * g / b - 1.0))
 
-    Newmark's trapezoidal rule (:math:`\gamma` = :data:`NEWMARK_GAMMA` = 1/2, :math:`\beta = (\gamma + 1/2)^2/4`
-    = 1/4: no numerical damping, unconditionally stable): the modes the samples resolve
-    (:math:`\omega h \lesssim 1`) answer dynamically, with the resonant growth a vibrating mode's frequency
-    error forces; the modes far above follow the quasi-static solution (mode acceleration). Starts from the
-    quasi-static state :math:`\delta(0) = K_T^{-1}f(0)`, :math:`\dot\delta(0) = 0`.
-    ``mass``, ``stiffness``: (S, n, n) per sample; ``damping`` (n, n) or None; ``force`` (S, n).
-    """
+
+def _perturbation_loop(mass, damping, stiffness, force, t) -> np.ndarray:
+    r"""The readable source of :func:`_perturbation` (the same arguments and result): one step after the other,
+    a linear solve per step. ``tests/analysis/test_aposteriori_fast.py`` holds :func:`_perturbation` equal to it."""
     g = NEWMARK_GAMMA
     b = 0.25 * (g + 0.5) ** 2
     n = force.shape[1]
@@ -131,9 +136,147 @@ def _perturbation(mass, damping, stiffness, force, t) -> np.ndarray:
     return out
 
 
+def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) -> np.ndarray:
+    r"""The correction :math:`\delta(t)` of :math:`M\ddot\delta + D\dot\delta + K_T(t)\delta = f(t)` at the times ``t``.
+
+    Newmark's trapezoidal rule (:math:`\gamma` = :data:`NEWMARK_GAMMA` = 1/2, :math:`\beta = (\gamma + 1/2)^2/4`
+    = 1/4: no numerical damping, unconditionally stable; Newmark 1959, Hughes 1987 §9.1): the modes the samples
+    resolve (:math:`\omega h \lesssim 1`) answer dynamically, with the resonant growth a vibrating mode's
+    frequency error forces; the modes far above follow the quasi-static solution (mode acceleration). Starts from
+    the quasi-static state :math:`\delta(0) = K_T^{-1}f(0)`, :math:`\dot\delta(0) = 0`.
+    ``mass``, ``stiffness``: (S, n, n) per sample; ``damping`` (n, n) or None; ``force`` (S, n).
+
+    The step :math:`i-1 \to i` (step :math:`h_i`, the coefficients of :func:`_newmark_coefficients`) is
+
+    .. math::
+
+        (K_i + c_4 D + c_1 M_i)\,\delta_i = f_i + M_i(c_1\delta + c_2\dot\delta + c_3\ddot\delta)
+            + D(c_4\delta + c_5\dot\delta + c_6\ddot\delta),
+
+        \ddot\delta_i = c_1(\delta_i - \delta) - c_2\dot\delta - c_3\ddot\delta, \qquad
+        \dot\delta_i = \dot\delta + h_i((1 - \gamma)\ddot\delta + \gamma\ddot\delta_i):
+
+    linear in :math:`z = (\delta, \dot\delta, \ddot\delta)`, :math:`z_i = A_i z_{i-1} + b_i`. The matrices do not
+    depend on the state, so every step's left-hand side is solved in one batched call (for :math:`M_i`,
+    :math:`D`, :math:`f_i` together) and :math:`A_i`, :math:`b_i` formed in batch: only the short recurrence
+    stays a loop (a per-step solve cost ~45 µs a step in Python: 45 ms on 1000 samples). The same
+    :math:`\delta` as the step-by-step source :func:`_perturbation_loop` to round-off.
+    """
+    count, n = force.shape
+    out = np.zeros_like(force)
+    out[0] = _solve(stiffness[0], force[0])
+    if count == 1:
+        return out
+    g = NEWMARK_GAMMA
+    d_mat = np.zeros((n, n)) if damping is None else np.asarray(damping, float)
+    if compiled:
+        from samtb.solve import kernels
+
+        c = np.ascontiguousarray
+        try:
+            return kernels.newmark(c(mass, dtype=float), c(d_mat), c(stiffness, dtype=float), c(force, dtype=float),
+                                   c(t, dtype=float), c(out[0]), g, 0.25 * (g + 0.5) ** 2)
+        except np.linalg.LinAlgError:   # a singular step (none seen): the source's least-squares fallback
+            return _perturbation_loop(mass, damping, stiffness, force, t)
+    h = np.diff(np.asarray(t, float))
+    c1, c2, c3, c4, c5, c6 = (c[:, None, None] for c in _newmark_coefficients(h))
+    m = mass[1:]
+    lhs = stiffness[1:] + c4 * d_mat + c1 * m
+    rhs = np.concatenate([m, np.broadcast_to(d_mat, m.shape), force[1:, :, None]], axis=2)
+    try:
+        sol = np.linalg.solve(lhs, rhs)
+    except np.linalg.LinAlgError:   # a singular step (none seen: M_i / (beta h^2) keeps it regular)
+        return _perturbation_loop(mass, damping, stiffness, force, t)
+    lm, ld, lf = sol[:, :, :n], sol[:, :, n : 2 * n], sol[:, :, 2 * n]
+    eye = np.broadcast_to(np.eye(n), m.shape)
+    hh = h[:, None, None]
+    # the rows of A_i for delta_i, delta_ddot_i, delta_dot_i, each over the columns (delta, delta_dot, delta_ddot)
+    ax = np.concatenate([c1 * lm + c4 * ld, c2 * lm + c5 * ld, c3 * lm + c6 * ld], axis=2)
+    axdd = c1 * ax - np.concatenate([c1 * eye, c2 * eye, c3 * eye], axis=2)
+    axd = g * hh * axdd + np.concatenate([np.zeros_like(m), eye, (1.0 - g) * hh * eye], axis=2)
+    a_mat = np.ascontiguousarray(np.concatenate([ax, axd, axdd], axis=1))
+    bxdd = c1[:, :, 0] * lf
+    b_vec = np.ascontiguousarray(np.concatenate([lf, g * h[:, None] * bxdd, bxdd], axis=1))
+    z = np.concatenate([out[0], np.zeros(2 * n)])
+    for i in range(count - 1):
+        z = a_mat[i] @ z
+        z += b_vec[i]
+        out[i + 1] = z[:n]
+    return out
+
+
 def _mass_and_bias(model, q, qd, w):
     """Batched (M, h) of ``model`` at the states (:meth:`Model.mass_and_bias`, the numpy source)."""
     return model.mass_and_bias(q, qd, w, model.kinematics(q, qd))
+
+
+def _residuals_numpy(small, big, idx, t, theta, q, qd, w, wd):
+    r"""The residual r (S, n') of the N'-model's flexible rows at the embedded N-model states, and the N'-mass
+    blocks :math:`\mathcal M'_{qq}` (S, n', n') (module docstring): the numpy source, from
+    :meth:`Model.mass_and_bias` (batched) and :meth:`Model.load_forces` (one state a call: it has no batched
+    form). ``t``, ``theta``, ``q``, ``qd``, ``w`` (:math:`\dot\theta`), ``wd`` (:math:`\ddot\theta`): the
+    samples, one row each; ``idx``: :func:`embed`. :func:`samtb.solve.kernels.embedded_residuals` is the
+    compiled twin."""
+    count = t.size
+    loaded = small.loads.active
+    # the N-model's accelerations at the output states (flexible rows with the run's hub acceleration)
+    mass, h = _mass_and_bias(small, q, qd, w)
+    rhs = -h[:, 1:] - mass[:, 1:, 0] * wd[:, None]
+    if loaded:
+        rhs += np.array([small.load_forces(q[i], theta[i], t[i])[1:] for i in range(count)])
+    qdd = np.linalg.solve(mass[:, 1:, 1:], rhs[..., None])[..., 0]
+    # embedded in the N'-model: the residual of its flexible rows
+    Q, Qd, Qdd = (np.zeros((count, big.n)) for _ in range(3))
+    Q[:, idx], Qd[:, idx], Qdd[:, idx] = q, qd, qdd
+    mass, h = _mass_and_bias(big, Q, Qd, w)
+    r = (mass[:, 1:, 0] * wd[:, None] + (mass[:, 1:, 1:] @ Qdd[..., None])[..., 0] + h[:, 1:])
+    if loaded:
+        r -= np.array([big.load_forces(Q[i], theta[i], t[i])[1:] for i in range(count)])
+    return r, mass[:, 1:, 1:]
+
+
+def _residuals_compiled(small, big, idx, t, theta, q, qd, w, wd):
+    """:func:`_residuals_numpy` by its compiled twin :func:`samtb.solve.kernels.embedded_residuals` (the same
+    arguments and results, equal to round-off)."""
+    from samtb.solve import kernels
+
+    c = np.ascontiguousarray
+    # the hub law is not read (strict=False: any motion); the record is the one the outputs kernel reads
+    small_args = kernels.pack(small, None, strict=False)
+    big_args = kernels.pack(big, None, strict=False)
+    return kernels.embedded_residuals(small_args, big_args, c(idx, dtype=np.int64), c(t, dtype=float),
+                                      c(theta, dtype=float), c(q, dtype=float), c(qd, dtype=float),
+                                      c(w, dtype=float), c(wd, dtype=float))
+
+
+#: the check's kernels in :mod:`samtb.solve.kernels`
+_KERNELS = ("embedded_residuals", "newmark")
+
+
+def _compiled_ready(result) -> bool:
+    """Whether the check runs compiled: the run used the compiled engine (numba loaded, its kernels in this
+    process) and the check's kernels (:data:`_KERNELS`: :func:`~samtb.solve.kernels.embedded_residuals`,
+    :func:`~samtb.solve.kernels.newmark`) are compiled in this process or in numba's on-disk cache, or the run
+    itself compiled the engine (its ~40 s paid: the check's kernels add ~7 s and fill the cache). Never a
+    compilation of its own on a run that loaded the engine from the cache, and never the kernels' Python source
+    (its loops would be slower than the numpy path). A cache index left by an older kernels.py would recompile,
+    but an edit of kernels.py recompiles the engine in the run too (numba checks the file's time stamp)."""
+    stats = getattr(result, "stats", None)
+    if stats is None or not str(stats.method).endswith("(compiled)"):
+        return False
+    from samtb.solve import kernels
+
+    if not kernels.HAVE_NUMBA:
+        return False
+    if stats.compile_time > 0.0 or all(getattr(kernels, name).signatures for name in _KERNELS):
+        return True
+    from samtb.solve.warm import cache_directory
+
+    try:
+        cache = cache_directory()
+        return all(any(cache.glob(f"kernels.{name}-*.nbi")) for name in _KERNELS)
+    except OSError:
+        return False
 
 
 def _lowest_frequency(mass, stiffness) -> float:
@@ -207,21 +350,11 @@ def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck
     theta = np.asarray(result.theta, float)[k]
     w, wd, t = (np.asarray(result.theta_dot, float)[k], np.asarray(result.theta_ddot, float)[k],
                 np.asarray(result.t, float)[k])
-    # the N-model's accelerations at the output states (flexible rows with the run's hub acceleration)
-    mass, h = _mass_and_bias(small, q, qd, w)
-    rhs = -h[:, 1:] - mass[:, 1:, 0] * wd[:, None]
-    if loaded:
-        rhs += np.array([small.load_forces(q[i], theta[i], t[i])[1:] for i in range(k.size)])
-    qdd = np.linalg.solve(mass[:, 1:, 1:], rhs[..., None])[..., 0]
-    # embedded in the N'-model: the residual of its flexible rows
-    Q, Qd, Qdd = (np.zeros((k.size, big.n)) for _ in range(3))
-    Q[:, idx], Qd[:, idx], Qdd[:, idx] = q, qd, qdd
-    mass, h = _mass_and_bias(big, Q, Qd, w)
-    r = (mass[:, 1:, 0] * wd[:, None] + (mass[:, 1:, 1:] @ Qdd[..., None])[..., 0] + h[:, 1:])
-    if loaded:
-        r -= np.array([big.load_forces(Q[i], theta[i], t[i])[1:] for i in range(k.size)])
+    compiled = _compiled_ready(result)
+    residual = _residuals_compiled if compiled else _residuals_numpy
+    r, mass_qq = residual(small, big, idx, t, theta, q, qd, w, wd)
     kt = t0[None] + (w * w)[:, None, None] * centrifugal[None]
-    dq = _perturbation(mass[:, 1:, 1:], big.damping, kt, -r, t)
+    dq = _perturbation(mass_qq, big.damping, kt, -r, t, compiled)
     dv = dq @ big.tip_jacobian(ref)[1]
     correction = float(np.max(np.abs(dv)))
     error = tail_factor(n, n_big, smooth) * correction / peak

@@ -60,8 +60,8 @@ except ImportError:  # pragma: no cover - exercised only where numba is missing
         return wrap if not (args and callable(args[0])) else args[0]
 
 __all__ = ["HAVE_NUMBA", "supported", "pack", "pack_outputs", "hub_law", "rhs", "check", "mass_and_bias",
-           "outputs", "hub_history", "compiled_cache_present", "KernelArgs", "OutputArgs", "HubLaw",
-           "OUTPUT_COLUMNS"]
+           "outputs", "embedded_residuals", "newmark", "hub_history", "compiled_cache_present", "KernelArgs",
+           "OutputArgs", "HubLaw", "OUTPUT_COLUMNS"]
 
 # Codes of the axial kinematics (Model.kinematics_kind); numba freezes module-level integers as constants.
 EXACT, HYBRID, LINEAR = 0, 1, 2
@@ -1046,4 +1046,111 @@ def outputs(args, extra, t, states, drive):
         out[i, 10] = 0.5 * kinetic
         out[i, 11] = 0.5 * strain
         out[i, 12] = mv0
+    return out
+
+
+@njit(cache=True)
+def _loaded_mass_and_bias(args, t, theta, q, qd, theta_dot):
+    r"""Mass matrix and bias of the equations :math:`\mathcal M a + h = (\tau, 0)` with the loads moved into
+    the bias, :math:`h - (Q_{grav} + Q_{expl})` (:func:`_external`) when the model has loads: the
+    composition :func:`outputs` solves (a new h; the unloaded h is :func:`_assemble`'s own)."""
+    mass, h, x, y, jx, jy, _, _, _, _, tip = _assemble(args, q, qd, theta_dot)
+    if args.loaded:
+        grav, expl, _, _, _ = _external(args, t, theta, q, x, y, jx, jy, tip)
+        h = h - (grav + expl)
+    return mass, h
+
+
+@njit(cache=True)
+def embedded_residuals(small, big, idx, t, theta, q, qd, theta_dot, theta_ddot):
+    r"""Residual of the N'-model's flexible equations at the N-model's states, and the N'-mass blocks.
+
+    The compiled twin of the numpy path of :func:`samtb.analysis.aposteriori.residual_check` (the source;
+    ``tests/analysis/test_aposteriori_fast.py`` holds both equal to round-off). Per sample ``i`` (the rows of
+    ``t``, ``theta``, ``q``, ``qd``, ``theta_dot``, ``theta_ddot``, the N-model's output states with the run's
+    hub motion), the N-model's flexible accelerations with the run's hub acceleration,
+
+    .. math::
+
+        \mathcal M_{qq}\ddot q = -(h_q - Q_q) - \mathcal M_{q\theta}\ddot\theta,
+
+    embedded in the N'-coordinates (``Q[idx] = q``, other entries zero: the hierarchical bases of
+    :func:`samtb.analysis.aposteriori.embed`) and put into the N'-model's flexible rows,
+
+    .. math::
+
+        r = \mathcal M'_{q\theta}\ddot\theta + \mathcal M'_{qq}\ddot Q + h'_q - Q'_q,
+
+    :math:`Q_q` the load forces (:func:`_external`; none without loads), :math:`h` with the damping force
+    (:func:`_assemble`). ``small``, ``big``: :class:`KernelArgs` of the N- and N'-models (their hub laws are
+    not read). Returns (r (S, n'), :math:`\mathcal M'_{qq}` (S, n', n')).
+    """
+    count = t.size
+    n, nb = small.n, big.n
+    res = np.empty((count, nb))
+    blocks = np.empty((count, nb, nb))
+    qdd = np.empty(n)                    # work arrays, allocated once for all samples
+    chol = np.empty((n, n))
+    big_q = np.zeros(nb)                 # the embedded state: the entries outside idx stay zero
+    big_qd = np.zeros(nb)
+    big_qdd = np.zeros(nb)
+    for i in range(count):
+        qi = q[i].copy()
+        qdi = qd[i].copy()
+        thdd = theta_ddot[i]
+        mass, h = _loaded_mass_and_bias(small, t[i], theta[i], qi, qdi, theta_dot[i])
+        for a in range(n):
+            qdd[a] = -h[1 + a] - mass[1 + a, 0] * thdd
+        _spd_solve_inplace(mass, 1, qdd, chol)
+        for a in range(n):
+            big_q[idx[a]] = qi[a]
+            big_qd[idx[a]] = qdi[a]
+            big_qdd[idx[a]] = qdd[a]
+        mass, h = _loaded_mass_and_bias(big, t[i], theta[i], big_q, big_qd, theta_dot[i])
+        for a in range(nb):
+            s = 0.0
+            for b in range(nb):
+                s += mass[1 + a, 1 + b] * big_qdd[b]
+                blocks[i, a, b] = mass[1 + a, 1 + b]
+            res[i, a] = mass[1 + a, 0] * thdd + s + h[1 + a]
+    return res, blocks
+
+
+@njit(cache=True)
+def newmark(mass, damping, stiffness, force, t, x0, gamma, beta):
+    r"""Newmark's method for :math:`M_i\ddot x + D\dot x + K_i x = f_i` on the samples ``t`` from ``x0``,
+    :math:`\dot x = \ddot x = 0` (:math:`\gamma`, :math:`\beta` its parameters; Newmark 1959, Hughes 1987 §9.1).
+
+    The compiled twin of :func:`samtb.analysis.aposteriori._perturbation_loop` (the source: the same steps in
+    the same order; ``tests/analysis/test_aposteriori_fast.py`` holds the two equal). Each step solves
+
+    .. math::
+
+        \left(K_i + \frac{\gamma}{\beta h}D + \frac{M_i}{\beta h^2}\right)x_i = f_i
+            + M_i\left(\frac{x}{\beta h^2} + \frac{\dot x}{\beta h} + \left(\frac{1}{2\beta} - 1\right)\ddot x\right)
+            + D\left(\frac{\gamma}{\beta h}x + \left(\frac\gamma\beta - 1\right)\dot x
+            + h\left(\frac{\gamma}{2\beta} - 1\right)\ddot x\right)
+
+    (LU with pivoting: :math:`K_i` need not be symmetric). ``mass``, ``stiffness``: (S, n, n); ``damping``
+    (n, n), zeros when undamped; ``force`` (S, n). Returns x (S, n).
+    """
+    g, b = gamma, beta
+    count, n = force.shape
+    out = np.zeros((count, n))
+    x = x0.copy()
+    xd = np.zeros(n)
+    xdd = np.zeros(n)
+    out[0] = x
+    for i in range(1, count):
+        h = t[i] - t[i - 1]
+        m = np.ascontiguousarray(mass[i])
+        pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
+        pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
+        lhs = stiffness[i] + g / (b * h) * damping + m / (b * h * h)
+        x_new = np.linalg.solve(lhs, force[i] + m @ pred_m + damping @ pred_d)
+        xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
+        xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
+        x = x_new
+        xdd = xdd_new
+        out[i] = x
     return out

@@ -1,0 +1,135 @@
+"""The fast paths of the a-posteriori check (issue 14 cost item; docs/model.md §8.5 "After the run").
+
+* :func:`samtb.solve.kernels.embedded_residuals`, the compiled residual, equals the numpy source
+  :func:`samtb.analysis.aposteriori._residuals_numpy` to round-off: on examples/kane.toml (5 modes),
+  examples/robot_arm.toml (3 modes: tip mass, gravity, damping) and examples/articulated_blade.toml (4 modes,
+  the lag hinge). The residual is the small unbalanced part of terms that nearly cancel (max |r| is 5e-5 to
+  5e-4 of the terms here), so its round-off is measured against the terms' scale, max |h'_q| + max
+  |M'_q theta theta''|: relative 1e-10 (seen 2e-16 to 2e-14); the mass blocks are compared entry by entry.
+* the batched Newmark recurrence (:func:`~samtb.analysis.aposteriori._perturbation`) and the compiled one
+  (:func:`samtb.solve.kernels.newmark`) equal the readable step-by-step source
+  :func:`~samtb.analysis.aposteriori._perturbation_loop` to round-off (relative 1e-10);
+* :func:`~samtb.analysis.aposteriori.residual_check` gives the same ``error`` with the compiled kernels and
+  with the numpy path: rtol 1e-9 (seen 7e-10 on kane, 0 on the tip mass), except on the hinged blade, whose
+  estimate (5e-10) lies at the round-off floor of its residual: the tip sees a part of r about 1e-3 of its
+  largest entries, and noise of 1e-14 of the terms' scale added to r (the size of the two paths' difference)
+  moves the estimate by 1e-5 (measured), the two paths' estimates differ by 1.8e-7: rtol 1e-6 there.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from samtb import api
+from samtb.analysis import aposteriori as ap
+from samtb.analysis.convergence import next_size, smooth_model
+from samtb.io.case import case_from_dict
+from samtb.solve import kernels
+
+from tests.conftest import EXAMPLES, load_example
+
+pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="the compiled kernels need numba")
+
+#: (example, modes, rtol of the check's error between the two paths; module docstring): plain spin-up; tip mass,
+#: gravity and damping; the lag hinge
+CASES = {"kane": ("kane.toml", 5, 1e-9), "tip-mass": ("robot_arm.toml", 3, 1e-9),
+         "hinged": ("articulated_blade.toml", 4, 1e-6)}
+#: the output times the residuals are compared at (evenly spaced plus the peak, as the check samples)
+SAMPLES = 80
+
+
+def _case(example, modes):
+    data = copy.deepcopy(load_example(example))
+    data["model"]["modes"] = modes
+    return case_from_dict(data, base_dir=EXAMPLES)
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def run(request):
+    """(case, result of the compiled engine, N'-model, rtol of the error) of one of :data:`CASES`."""
+    example, modes, rtol = CASES[request.param]
+    case = _case(example, modes)
+    result = api.simulate(case)
+    assert result.stats.method.endswith("(compiled)")
+    return case, result, api._build(case, replace(case.options, modes=next_size(modes))), rtol
+
+
+def _samples(result):
+    k = ap.sample_indices(result.v_tip, SAMPLES)
+    return [np.asarray(getattr(result, name), float)[k]
+            for name in ("t", "theta", "q", "q_dot", "theta_dot", "theta_ddot")]
+
+
+def test_compiled_residual_equals_numpy(run):
+    case, result, big, _ = run
+    small = result.model
+    idx = ap.embed(small, big)
+    samples = _samples(result)
+    r_np, m_np = ap._residuals_numpy(small, big, idx, *samples)
+    r_c, m_c = ap._residuals_compiled(small, big, idx, *samples)
+    # the scale of the terms whose sum r is: the N'-bias and the hub-acceleration coupling at the embedded states
+    t, theta, q, qd, w, wd = samples
+    Q, Qd = np.zeros((t.size, big.n)), np.zeros((t.size, big.n))
+    Q[:, idx], Qd[:, idx] = q, qd
+    mass, h = big.mass_and_bias(Q, Qd, w, big.kinematics(Q, Qd))
+    scale = np.max(np.abs(h[:, 1:])) + np.max(np.abs(mass[:, 1:, 0] * wd[:, None]))
+    err = np.max(np.abs(r_c - r_np)) / scale
+    rel = np.max(np.abs(r_c - r_np)) / np.max(np.abs(r_np))
+    print(f"{result.model.options.modes} modes: |r_c - r_np| / terms {err:.2e}, / max|r| {rel:.2e}")
+    assert err < 1e-10
+    np.testing.assert_allclose(m_c, m_np, rtol=1e-12, atol=1e-12 * np.max(np.abs(m_np)))
+
+
+def test_fast_newmark_equals_the_loop(run):
+    """On the check's own matrices (the N'-mass at the samples, its damping, the tangent of the peak), driven by
+    the residual; and with a doubled damping, a 1-sample and a 2-sample history."""
+    case, result, big, _ = run
+    small = result.model
+    idx = ap.embed(small, big)
+    samples = _samples(result)
+    t, w = samples[0], samples[4]
+    r, mass = ap._residuals_numpy(small, big, idx, *samples)
+    ref = np.zeros(big.n)
+    ref[idx] = result.q[int(np.argmax(np.abs(result.v_tip)))]
+    from samtb.solve.statics import relative_rest_tangent
+
+    elastic = relative_rest_tangent(big, ref, 0.0)[1]
+    kt = elastic[None] + (w * w)[:, None, None] * (relative_rest_tangent(big, ref, 1.0)[1] - elastic)[None]
+    damping = big.damping
+    for d in (damping, None if damping is None else 2.0 * np.asarray(damping)):
+        for count in (t.size, 2, 1):
+            args = (mass[:count], d, kt[:count], -r[:count], t[:count])
+            loop = ap._perturbation_loop(*args)
+            scale = np.max(np.abs(loop))
+            for compiled in (False, True):
+                fast = ap._perturbation(*args, compiled=compiled)
+                assert np.max(np.abs(fast - loop)) <= 1e-10 * scale, (compiled, count)
+
+
+def test_check_error_equal_both_ways(run, monkeypatch):
+    case, result, _, rtol = run
+    smooth = smooth_model(case.beam, case.point_masses)
+
+    def check():
+        return ap.residual_check(result, lambda o: api._build(case, o), case.options, smooth=smooth)
+
+    assert ap._compiled_ready(result)
+    compiled = check()
+    monkeypatch.setattr(ap, "_compiled_ready", lambda res: False)
+    numpy_path = check()
+    print(f"{result.model.options.modes} modes: error {compiled.error:.9e} compiled, {numpy_path.error:.9e} numpy")
+    assert compiled.samples == numpy_path.samples
+    assert compiled.error == pytest.approx(numpy_path.error, rel=rtol, abs=0.0)
+    assert compiled.tip_correction == pytest.approx(numpy_path.tip_correction, rel=rtol, abs=0.0)
+
+
+def test_scipy_engine_runs_the_numpy_path():
+    """A run of the scipy engine (numba code maybe never loaded) never compiles the check's kernels."""
+    stats = SimpleNamespace(method="Radau", compile_time=0.0)
+    assert not ap._compiled_ready(SimpleNamespace(stats=stats))
+    assert not ap._compiled_ready(SimpleNamespace())
