@@ -118,9 +118,9 @@ def test_check_error_equal_both_ways(run, monkeypatch):
     def check():
         return ap.residual_check(result, lambda o: api._build(case, o), case.options, smooth=smooth)
 
-    assert ap._compiled_ready(result)
+    monkeypatch.setattr(ap, "_compiled_ready", lambda res, samples: True)
     compiled = check()
-    monkeypatch.setattr(ap, "_compiled_ready", lambda res: False)
+    monkeypatch.setattr(ap, "_compiled_ready", lambda res, samples: False)
     numpy_path = check()
     print(f"{result.model.options.modes} modes: error {compiled.error:.9e} compiled, {numpy_path.error:.9e} numpy")
     assert compiled.samples == numpy_path.samples
@@ -128,8 +128,18 @@ def test_check_error_equal_both_ways(run, monkeypatch):
     assert compiled.tip_correction == pytest.approx(numpy_path.tip_correction, rel=rtol, abs=0.0)
 
 
-def test_scipy_engine_runs_the_numpy_path():
-    """A run of the scipy engine (numba code maybe never loaded) never compiles the check's kernels."""
+def test_which_path(run, monkeypatch):
+    """The scipy engine's run (numba code maybe never loaded) never runs the check compiled; a compiled run does
+    once the kernels are loaded in the process, else only when the check pays their load from the cache."""
+    _, result, _, _ = run
     stats = SimpleNamespace(method="Radau", compile_time=0.0)
-    assert not ap._compiled_ready(SimpleNamespace(stats=stats))
-    assert not ap._compiled_ready(SimpleNamespace())
+    assert not ap._compiled_ready(SimpleNamespace(stats=stats, model=result.model), 10 ** 6)
+    assert not ap._compiled_ready(SimpleNamespace(), 10 ** 6)
+    ap._residuals_compiled(result.model, result.model, np.arange(result.model.n), *_samples(result))
+    ap._perturbation(np.eye(2)[None].repeat(2, 0), None, np.eye(2)[None].repeat(2, 0), np.ones((2, 2)),
+                     np.arange(2.0), compiled=True)
+    assert ap._compiled_ready(result, 1)   # loaded in this process
+    monkeypatch.setattr(ap, "_kernels_loaded", lambda: False)   # as in a new process
+    weight = ap.LOADED_WEIGHT if result.model.loads.active else 1
+    assert not ap._compiled_ready(result, ap.BREAK_EVEN_SAMPLES // weight - 1)
+    assert ap._compiled_ready(result, ap.BREAK_EVEN_SAMPLES)   # the kernels are in the cache (loaded above)

@@ -251,16 +251,34 @@ def _residuals_compiled(small, big, idx, t, theta, q, qd, w, wd):
 
 #: the check's kernels in :mod:`samtb.solve.kernels`
 _KERNELS = ("embedded_residuals", "newmark")
+#: the samples from which loading the check's kernels from numba's cache pays in the first check of a process:
+#: the load costs ~50 ms once (35 ms embedded_residuals, 13 ms newmark), the numpy path ~60 us a sample more
+#: than the compiled one (fgm_wedge at 5 modes: 83 ms against 31 ms on 1001 samples, under load)
+BREAK_EVEN_SAMPLES = 800
+#: a sample of a model with loads counts this many: the numpy path's load forces are one Python call a state
+#: (robot_arm at 3 modes: 60 ms against 9 ms on 143 samples)
+LOADED_WEIGHT = 7
 
 
-def _compiled_ready(result) -> bool:
-    """Whether the check runs compiled: the run used the compiled engine (numba loaded, its kernels in this
-    process) and the check's kernels (:data:`_KERNELS`: :func:`~samtb.solve.kernels.embedded_residuals`,
-    :func:`~samtb.solve.kernels.newmark`) are compiled in this process or in numba's on-disk cache, or the run
-    itself compiled the engine (its ~40 s paid: the check's kernels add ~7 s and fill the cache). Never a
-    compilation of its own on a run that loaded the engine from the cache, and never the kernels' Python source
-    (its loops would be slower than the numpy path). A cache index left by an older kernels.py would recompile,
-    but an edit of kernels.py recompiles the engine in the run too (numba checks the file's time stamp)."""
+def _kernels_loaded() -> bool:
+    """Whether the check's kernels (:data:`_KERNELS`) have machine code in this process (numba loaded)."""
+    from samtb.solve import kernels
+
+    return all(getattr(kernels, name).signatures for name in _KERNELS)
+
+
+def _compiled_ready(result, samples: int) -> bool:
+    """Whether the check of ``samples`` output times runs compiled (both paths give the same numbers to round-off).
+
+    Only after a run of the compiled engine (numba loaded; never the kernels' Python source, whose loops would be
+    slower than the numpy path), and then: when the check's kernels (:data:`_KERNELS`:
+    :func:`~samtb.solve.kernels.embedded_residuals`, :func:`~samtb.solve.kernels.newmark`) are loaded in this
+    process already; else when the check is large enough to pay their one-off load (``samples``, each weighted
+    :data:`LOADED_WEIGHT` with loads, at least :data:`BREAK_EVEN_SAMPLES`) and they are in numba's on-disk cache,
+    or the run itself compiled the engine (its ~40 s paid: the check's kernels add ~7 s and fill the cache).
+    A check never compiles on a run that loaded the engine from the cache. (A cache index left by an older
+    kernels.py would recompile, but an edit of kernels.py recompiles the engine in the run too: numba checks the
+    file's time stamp.)"""
     stats = getattr(result, "stats", None)
     if stats is None or not str(stats.method).endswith("(compiled)"):
         return False
@@ -268,7 +286,12 @@ def _compiled_ready(result) -> bool:
 
     if not kernels.HAVE_NUMBA:
         return False
-    if stats.compile_time > 0.0 or all(getattr(kernels, name).signatures for name in _KERNELS):
+    if _kernels_loaded():
+        return True
+    weight = LOADED_WEIGHT if result.model.loads.active else 1
+    if samples * weight < BREAK_EVEN_SAMPLES:
+        return False
+    if stats.compile_time > 0.0:
         return True
     from samtb.solve.warm import cache_directory
 
@@ -350,7 +373,7 @@ def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck
     theta = np.asarray(result.theta, float)[k]
     w, wd, t = (np.asarray(result.theta_dot, float)[k], np.asarray(result.theta_ddot, float)[k],
                 np.asarray(result.t, float)[k])
-    compiled = _compiled_ready(result)
+    compiled = _compiled_ready(result, int(k.size))
     residual = _residuals_compiled if compiled else _residuals_numpy
     r, mass_qq = residual(small, big, idx, t, theta, q, qd, w, wd)
     kt = t0[None] + (w * w)[:, None, None] * centrifugal[None]
