@@ -156,11 +156,13 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) ->
         \ddot\delta_i = c_1(\delta_i - \delta) - c_2\dot\delta - c_3\ddot\delta, \qquad
         \dot\delta_i = \dot\delta + h_i((1 - \gamma)\ddot\delta + \gamma\ddot\delta_i):
 
-    linear in :math:`z = (\delta, \dot\delta, \ddot\delta)`, :math:`z_i = A_i z_{i-1} + b_i`. The matrices do not
-    depend on the state, so every step's left-hand side is solved in one batched call (for :math:`M_i`,
-    :math:`D`, :math:`f_i` together) and :math:`A_i`, :math:`b_i` formed in batch: only the short recurrence
-    stays a loop (a per-step solve cost ~45 µs a step in Python: 45 ms on 1000 samples). The same
-    :math:`\delta` as the step-by-step source :func:`_perturbation_loop` to round-off.
+    The matrices do not depend on the state, so every step's left-hand side is solved in one batched call, for
+    :math:`M_i`, :math:`D` and :math:`f_i` together (:math:`P_i = A_i^{-1}M_i`, :math:`Q_i = A_i^{-1}D`,
+    :math:`l_i = A_i^{-1}f_i`, :math:`A_i` the left-hand side), and only the recurrence
+    :math:`\delta_i = l_i + P_i(\ldots) + Q_i(\ldots)` stays a loop: matrix-vector products, no solve (a
+    per-step solve costs ~25-40 µs in Python, 25-40 ms on 1000 samples). (Forming the recurrence's
+    :math:`3n \times 3n` matrices in batch instead was slower at n' = 17: its temporaries are 7 MB each.) The
+    same :math:`\delta` as the step-by-step source :func:`_perturbation_loop` to round-off.
     """
     count, n = force.shape
     out = np.zeros_like(force)
@@ -179,29 +181,30 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) ->
         except np.linalg.LinAlgError:   # a singular step (none seen): the source's least-squares fallback
             return _perturbation_loop(mass, damping, stiffness, force, t)
     h = np.diff(np.asarray(t, float))
-    c1, c2, c3, c4, c5, c6 = (c[:, None, None] for c in _newmark_coefficients(h))
+    coef = _newmark_coefficients(h)
+    c1, c4 = coef[0][:, None, None], coef[3][:, None, None]
     m = mass[1:]
-    lhs = stiffness[1:] + c4 * d_mat + c1 * m
-    rhs = np.concatenate([m, np.broadcast_to(d_mat, m.shape), force[1:, :, None]], axis=2)
+    damped = damping is not None
+    lhs = stiffness[1:] + c4 * d_mat + c1 * m if damped else stiffness[1:] + c1 * m
+    parts = [m, np.broadcast_to(d_mat, m.shape)] if damped else [m]
     try:
-        sol = np.linalg.solve(lhs, rhs)
+        sol = np.linalg.solve(lhs, np.concatenate(parts + [force[1:, :, None]], axis=2))
     except np.linalg.LinAlgError:   # a singular step (none seen: M_i / (beta h^2) keeps it regular)
         return _perturbation_loop(mass, damping, stiffness, force, t)
-    lm, ld, lf = sol[:, :, :n], sol[:, :, n : 2 * n], sol[:, :, 2 * n]
-    eye = np.broadcast_to(np.eye(n), m.shape)
-    hh = h[:, None, None]
-    # the rows of A_i for delta_i, delta_ddot_i, delta_dot_i, each over the columns (delta, delta_dot, delta_ddot)
-    ax = np.concatenate([c1 * lm + c4 * ld, c2 * lm + c5 * ld, c3 * lm + c6 * ld], axis=2)
-    axdd = c1 * ax - np.concatenate([c1 * eye, c2 * eye, c3 * eye], axis=2)
-    axd = g * hh * axdd + np.concatenate([np.zeros_like(m), eye, (1.0 - g) * hh * eye], axis=2)
-    a_mat = np.ascontiguousarray(np.concatenate([ax, axd, axdd], axis=1))
-    bxdd = c1[:, :, 0] * lf
-    b_vec = np.ascontiguousarray(np.concatenate([lf, g * h[:, None] * bxdd, bxdd], axis=1))
-    z = np.concatenate([out[0], np.zeros(2 * n)])
+    p_mat, l_vec = sol[:, :, :n], sol[:, :, -1]
+    q_mat = sol[:, :, n : 2 * n] if damped else None
+    # Python floats per step: indexing a numpy array for a scalar costs more than the arithmetic
+    c1, c2, c3, c4, c5, c6 = (c.tolist() for c in coef)
+    steps = h.tolist()
+    x, xd, xdd = out[0].copy(), np.zeros(n), np.zeros(n)
     for i in range(count - 1):
-        z = a_mat[i] @ z
-        z += b_vec[i]
-        out[i + 1] = z[:n]
+        x_new = l_vec[i] + p_mat[i] @ (c1[i] * x + c2[i] * xd + c3[i] * xdd)
+        if damped:
+            x_new += q_mat[i] @ (c4[i] * x + c5[i] * xd + c6[i] * xdd)
+        xdd_new = c1[i] * (x_new - x) - c2[i] * xd - c3[i] * xdd
+        xd = xd + steps[i] * ((1.0 - g) * xdd + g * xdd_new)
+        x, xdd = x_new, xdd_new
+        out[i + 1] = x
     return out
 
 
