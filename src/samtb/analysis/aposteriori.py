@@ -42,6 +42,10 @@ with :math:`\omega_1` the lowest frequency of the N'-model at the peak, between 
 with the tail rule of the a-priori estimate (:func:`samtb.analysis.convergence.tail_factor`). The hub is held
 at the run's motion (a free hub's response to the correction is not included) and the gyroscopic coupling of
 the correction is left out.
+
+After a run of the compiled engine the residual is evaluated by its compiled twin
+:func:`samtb.solve.kernels.embedded_residuals` and the correction integrated by :func:`samtb.solve.kernels.newmark`
+(the same arithmetic; when that pays their load, :func:`_compiled_ready`); otherwise by the numpy source here.
 """
 
 from __future__ import annotations
