@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import pickle
 from collections import OrderedDict
 from dataclasses import dataclass, replace
@@ -156,8 +157,10 @@ def _checked(case: Case, chosen: CaseModes, result: SimulationResult) -> Simulat
 
     from samtb.analysis.aposteriori import residual_check
 
+    vibration = chosen.choice.vibration_frequency
     check = residual_check(result, lambda o: _build(case, o), chosen.options,
-                           smooth=smooth_model(case.beam, case.point_masses))
+                           smooth=smooth_model(case.beam, case.point_masses),
+                           vibration=vibration if math.isfinite(vibration) else None)
     if check is None:
         return result
     return _replace(result, metadata={**result.metadata, **check.metadata()})

@@ -6,8 +6,7 @@
   the lag hinge). The residual is the small unbalanced part of terms that nearly cancel (max |r| is 5e-5 to
   5e-4 of the terms here), so its round-off is measured against the terms' scale, max |h'_q| + max
   |M'_q theta theta''|: relative 1e-10 (seen 2e-16 to 2e-14); the mass blocks are compared entry by entry.
-* the batched Newmark recurrence (:func:`~samtb.analysis.aposteriori._perturbation`) and the compiled one
-  (:func:`samtb.solve.kernels.newmark`) equal the readable step-by-step source
+* the compiled Newmark recurrence (:func:`samtb.solve.kernels.newmark`) equals the step-by-step source
   :func:`~samtb.analysis.aposteriori._perturbation_loop` to round-off (relative 1e-10);
 * :func:`~samtb.analysis.aposteriori.residual_check` gives the same ``error`` with the compiled kernels and
   with the numpy path: rtol 1e-9 (seen 7e-10 on kane, 0 on the tip mass), except on the hinged blade, whose
@@ -106,9 +105,8 @@ def test_fast_newmark_equals_the_loop(run):
             args = (mass[:count], d, kt[:count], -r[:count], t[:count])
             loop = ap._perturbation_loop(*args)
             scale = np.max(np.abs(loop))
-            for compiled in (False, True):
-                fast = ap._perturbation(*args, compiled=compiled)
-                assert np.max(np.abs(fast - loop)) <= 1e-10 * scale, (compiled, count)
+            fast = ap._perturbation(*args, compiled=True)
+            assert np.max(np.abs(fast - loop)) <= 1e-10 * scale, count
 
 
 def test_check_error_equal_both_ways(run, monkeypatch):

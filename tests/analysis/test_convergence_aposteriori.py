@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from samtb import api
-from samtb.analysis.aposteriori import embed, residual_check
+from samtb.analysis.aposteriori import SAMPLES, embed, residual_check
 from samtb.analysis.convergence import next_size, smooth_model
 from samtb.io.case import CaseError, case_from_dict
 from samtb.model.equations import build_model
@@ -128,3 +128,24 @@ def test_cli_reports_the_check(tmp_path, invoke):
     assert "# modes_checked_error = " in text and "# modes_check_size = " in text
     line = checked_warning({"modes": 4, "modes_checked_error": 3e-4, "modes_accuracy": 1e-4, "modes_check_size": 6})
     assert "\n" not in line and "try [model] modes = 6" in line and "0.0003" in line
+
+
+def test_quasi_static_run_is_checked_on_few_samples():
+    """examples/fgm_wedge.toml under the default: the a-priori choice finds no mode whose free vibration reaches
+    the accuracy (the 15 s spin-up leaves 7.6e-6 of its quasi-static size in the 152 rad/s first mode), so the
+    check resolves no vibration (vibration_frequency 0) and takes SAMPLES evenly spaced output times plus the
+    peak, not the 1000 the lowest frequency would ask for. Its estimate stays honest against a 16-mode run
+    (measured 9.4e-5 vs 9.7e-5, the same estimate as on 1001 samples)."""
+    data = copy.deepcopy(load_example("fgm_wedge.toml"))
+    data["model"]["modes"] = "auto"
+    case = case_from_dict(data, base_dir=EXAMPLES)
+    chosen = api.case_modes(case)
+    assert chosen.choice.vibration_frequency == 0.0
+    run = api.simulate(case)
+    data["model"]["modes"] = 16
+    ref = api.simulate(case_from_dict(data, base_dir=EXAMPLES)).v_tip
+    true = float(np.max(np.abs(run.v_tip - ref)) / np.max(np.abs(ref)))
+    check = residual_check(run, lambda o: api._build(case, o), chosen.options, vibration=0.0)
+    assert check.samples <= SAMPLES + 1
+    assert check.error == pytest.approx(run.metadata["modes_checked_error"], rel=1e-12)
+    _honest(check, true)

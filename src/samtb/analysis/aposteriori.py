@@ -103,21 +103,9 @@ def embed(small, large) -> np.ndarray:
     return np.asarray(idx, int)
 
 
-def _newmark_coefficients(h):
-    r"""Newmark's coefficients for the steps ``h`` (array): :math:`1/(\beta h^2)`, :math:`1/(\beta h)`,
-    :math:`1/(2\beta) - 1` (the mass predictor) and :math:`\gamma/(\beta h)`, :math:`\gamma/\beta - 1`,
-    :math:`h(\gamma/(2\beta) - 1)` (the damping predictor), with :math:`\gamma` = :data:`NEWMARK_GAMMA`,
-    :math:`\beta = (\gamma + 1/2)^2/4`."""
-    g = NEWMARK_GAMMA
-    b = 0.25 * (g + 0.5) ** 2
-    h = np.asarray(h, float)
-    return (1.0 / (b * h * h), 1.0 / (b * h), np.full_like(h, 0.5 / b - 1.0),
-            g / (b * h), np.full_like(h, g / b - 1.0), h * (0.5 * g / b - 1.0))
-
-
 def _perturbation_loop(mass, damping, stiffness, force, t) -> np.ndarray:
-    r"""The readable source of :func:`_perturbation` (the same arguments and result): one step after the other,
-    a linear solve per step. ``tests/analysis/test_aposteriori_fast.py`` holds :func:`_perturbation` equal to it."""
+    r"""The source of :func:`_perturbation` (the same arguments and result): one step after the other, a linear
+    solve per step."""
     g = NEWMARK_GAMMA
     b = 0.25 * (g + 0.5) ** 2
     n = force.shape[1]
@@ -149,67 +137,23 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) ->
     frequency error forces; the modes far above follow the quasi-static solution (mode acceleration). Starts from
     the quasi-static state :math:`\delta(0) = K_T^{-1}f(0)`, :math:`\dot\delta(0) = 0`.
     ``mass``, ``stiffness``: (S, n, n) per sample; ``damping`` (n, n) or None; ``force`` (S, n).
-
-    The step :math:`i-1 \to i` (step :math:`h_i`, the coefficients of :func:`_newmark_coefficients`) is
-
-    .. math::
-
-        (K_i + c_4 D + c_1 M_i)\,\delta_i = f_i + M_i(c_1\delta + c_2\dot\delta + c_3\ddot\delta)
-            + D(c_4\delta + c_5\dot\delta + c_6\ddot\delta),
-
-        \ddot\delta_i = c_1(\delta_i - \delta) - c_2\dot\delta - c_3\ddot\delta, \qquad
-        \dot\delta_i = \dot\delta + h_i((1 - \gamma)\ddot\delta + \gamma\ddot\delta_i):
-
-    The matrices do not depend on the state, so every step's left-hand side is solved in one batched call, for
-    :math:`M_i`, :math:`D` and :math:`f_i` together (:math:`P_i = A_i^{-1}M_i`, :math:`Q_i = A_i^{-1}D`,
-    :math:`l_i = A_i^{-1}f_i`, :math:`A_i` the left-hand side), and only the recurrence
-    :math:`\delta_i = l_i + P_i(\ldots) + Q_i(\ldots)` stays a loop: matrix-vector products, no solve (a
-    per-step solve costs ~25-40 µs in Python, 25-40 ms on 1000 samples). (Forming the recurrence's
-    :math:`3n \times 3n` matrices in batch instead was slower at n' = 17: its temporaries are 7 MB each.) The
-    same :math:`\delta` as the step-by-step source :func:`_perturbation_loop` to round-off.
+    ``compiled``: by :func:`samtb.solve.kernels.newmark`, the compiled twin of the source
+    :func:`_perturbation_loop` (tests/analysis/test_aposteriori_fast.py holds them equal).
     """
-    count, n = force.shape
-    out = np.zeros_like(force)
-    out[0] = _solve(stiffness[0], force[0])
-    if count == 1:
-        return out
-    g = NEWMARK_GAMMA
-    d_mat = np.zeros((n, n)) if damping is None else np.asarray(damping, float)
-    if compiled:
-        from samtb.solve import kernels
-
-        c = np.ascontiguousarray
-        try:
-            return kernels.newmark(c(mass, dtype=float), c(d_mat), c(stiffness, dtype=float), c(force, dtype=float),
-                                   c(t, dtype=float), c(out[0]), g, 0.25 * (g + 0.5) ** 2)
-        except np.linalg.LinAlgError:   # a singular step (none seen): the source's least-squares fallback
-            return _perturbation_loop(mass, damping, stiffness, force, t)
-    h = np.diff(np.asarray(t, float))
-    coef = _newmark_coefficients(h)
-    c1, c4 = coef[0][:, None, None], coef[3][:, None, None]
-    m = mass[1:]
-    damped = damping is not None
-    lhs = stiffness[1:] + c4 * d_mat + c1 * m if damped else stiffness[1:] + c1 * m
-    parts = [m, np.broadcast_to(d_mat, m.shape)] if damped else [m]
-    try:
-        sol = np.linalg.solve(lhs, np.concatenate(parts + [force[1:, :, None]], axis=2))
-    except np.linalg.LinAlgError:   # a singular step (none seen: M_i / (beta h^2) keeps it regular)
+    if not compiled or force.shape[0] == 1:
         return _perturbation_loop(mass, damping, stiffness, force, t)
-    p_mat, l_vec = sol[:, :, :n], sol[:, :, -1]
-    q_mat = sol[:, :, n : 2 * n] if damped else None
-    # Python floats per step: indexing a numpy array for a scalar costs more than the arithmetic
-    c1, c2, c3, c4, c5, c6 = (c.tolist() for c in coef)
-    steps = h.tolist()
-    x, xd, xdd = out[0].copy(), np.zeros(n), np.zeros(n)
-    for i in range(count - 1):
-        x_new = l_vec[i] + p_mat[i] @ (c1[i] * x + c2[i] * xd + c3[i] * xdd)
-        if damped:
-            x_new += q_mat[i] @ (c4[i] * x + c5[i] * xd + c6[i] * xdd)
-        xdd_new = c1[i] * (x_new - x) - c2[i] * xd - c3[i] * xdd
-        xd = xd + steps[i] * ((1.0 - g) * xdd + g * xdd_new)
-        x, xdd = x_new, xdd_new
-        out[i + 1] = x
-    return out
+    from samtb.solve import kernels
+
+    n = force.shape[1]
+    g = NEWMARK_GAMMA
+    c = np.ascontiguousarray
+    # a writable copy: the model's damping matrix is read-only, and numba compiles a read-only array anew
+    d_mat = np.zeros((n, n)) if damping is None else np.array(damping, dtype=float)
+    try:
+        return kernels.newmark(c(mass, dtype=float), c(d_mat), c(stiffness, dtype=float), c(force, dtype=float),
+                               c(t, dtype=float), c(_solve(stiffness[0], force[0])), g, 0.25 * (g + 0.5) ** 2)
+    except np.linalg.LinAlgError:   # a singular step (none seen): the source's least-squares fallback
+        return _perturbation_loop(mass, damping, stiffness, force, t)
 
 
 def _mass_and_bias(model, q, qd, w):
@@ -335,12 +279,16 @@ def sample_indices(v_tip: np.ndarray, count: int | None = None) -> np.ndarray:
     return np.union1d(idx, [int(np.argmax(np.abs(v_tip)))])
 
 
-def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck | None:
+def residual_check(result, build, options, smooth: bool = True, vibration: float | None = None) -> ResidualCheck | None:
     """The a-posteriori estimate (module docstring) of ``result`` (a :class:`~samtb.solve.results.SimulationResult` of N modes).
 
     ``build(options)`` returns the case's model for ``options`` (only ``modes`` changes); ``smooth`` as in
-    :func:`samtb.analysis.convergence.choose_modes`. None when there is no next size on the ladder or the
-    run's peak tip deflection is zero.
+    :func:`samtb.analysis.convergence.choose_modes`. ``vibration`` [rad/s]: the highest frequency whose free
+    vibration matters at the requested accuracy (:attr:`samtb.analysis.convergence.ModeChoice.
+    vibration_frequency`, known for a hub-driven run): the samples resolve it (0: nothing vibrates at that
+    level, :data:`SAMPLES` samples suffice for the quasi-static correction); None: the lowest frequency of the
+    N'-model at the peak, as if it rang. None when there is no next size on the ladder or the run's peak tip
+    deflection is zero.
     """
     from dataclasses import replace
 
@@ -373,6 +321,8 @@ def residual_check(result, build, options, smooth: bool = True) -> ResidualCheck
     t0 = loaded_rest_tangent(big, ref, 0.0, th_peak, t_peak)[1] if loaded else elastic
     omega1 = _lowest_frequency(big.mass_and_bias(ref, np.zeros_like(ref), w_peak)[0][1:, 1:],
                                t0 + w_peak * w_peak * centrifugal)
+    if vibration is not None and math.isfinite(vibration):
+        omega1 = float(vibration)
     span = float(result.t[-1] - result.t[0])
     count = min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(span * omega1 / RESOLUTION)) + 1))
     k = sample_indices(v, count)

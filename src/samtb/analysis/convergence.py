@@ -219,6 +219,11 @@ class ModeChoice:
     #: next size accumulates over the simulated duration, max_k |d omega_k| T: a relative error of the
     #: vibration it affects (NaN without a duration)
     phase_error: float = math.nan
+    #: the highest frequency [rad/s] of the finer size whose free vibration (share of the quasi-static tip
+    #: response times :func:`vibration_share`) reaches ``accuracy`` in a hub-driven run, 0 if none (the response
+    #: is quasi-static at that level); NaN where not known (loads, a pd or free hub): the samples of the
+    #: after-run check resolve it (:func:`samtb.analysis.aposteriori.residual_check`)
+    vibration_frequency: float = math.nan
 
     def metadata(self) -> dict:
         """Result metadata (CSV comments, NetCDF attributes)."""
@@ -411,7 +416,7 @@ def choose_modes(build: Callable, options, speed: float, tau: float, request: Au
             computed[n] = _coupled(build, options, n, speed)
         return computed[n]
 
-    history, tracked, static_err, static, phase = [], 1, math.nan, math.nan, math.nan
+    history, tracked, static_err, static, phase, vibration = [], 1, math.nan, math.nan, math.nan, math.nan
     for n_coarse in sizes:
         n_fine = next_size(n_coarse, sizes)
         if n_fine is None:
@@ -428,32 +433,36 @@ def choose_modes(build: Callable, options, speed: float, tau: float, request: Au
         err = tail * _change(fine.frequencies[idx], coarse)
         static_err = tail * _static_change(static, prev_static)
         if excitation is None:
-            phase = tail * _phase(fine, prev, cutoff, duration)
+            phase, vibration = tail * _phase(fine, prev, cutoff, duration), math.nan
         else:
-            phase = tail * _weighted_phase(modal, prev_modal, static, duration, excitation, request.accuracy / tail)
+            phase, vibration = _weighted_phase(modal, prev_modal, static, duration, excitation, request.accuracy / tail)
+            phase *= tail
         history.append((n_coarse, err))
         if err <= request.accuracy and static_err <= request.accuracy and not phase > request.accuracy:
             return ModeChoice(n_coarse, err, request.accuracy, True, float(speed), cutoff, tracked,
-                              tuple(history), time.perf_counter() - start, static_err, static, phase)
+                              tuple(history), time.perf_counter() - start, static_err, static, phase, vibration)
     if not history:    # max_modes below the ladder's second size: nothing to compare with
         at(sizes[-1])
     last = history[-1][1] if history else math.inf
     history.append((sizes[-1], last))
     return ModeChoice(sizes[-1], last, request.accuracy, False, float(speed), cutoff, tracked, tuple(history),
-                      time.perf_counter() - start, static_err, static, phase)
+                      time.perf_counter() - start, static_err, static, phase, vibration)
 
 
 def _weighted_phase(fine, coarse, static: float, duration: float | None, excitation: Excitation,
-                    accuracy: float) -> float:
+                    accuracy: float) -> tuple[float, float]:
     """The phase bound of a hub-driven run (module docstring): max_k r_k w_k min(2, |omega_k(fine) -
     omega_k(coarse)| T) over every undamped mode of the finer size (:func:`tip_participation`), r_k =
     min(1, |p_k / static|) the mode's share of the quasi-static tip response, w_k its :func:`vibration_share`
-    (its bound first; the integrated share only for the modes whose bound exceeds ``accuracy`` / 10); a mode the coarse basis lacks counts as fully out of phase (2). NaN without a duration."""
+    (its bound first; the integrated share only for the modes whose bound exceeds ``accuracy`` / 10, or whose
+    vibration r_k w_k reaches ``accuracy``); a mode the coarse basis lacks counts as fully out of phase (2).
+    Returns (the bound, the highest frequency [rad/s] whose vibration r_k w_k reaches ``accuracy``, 0 if none:
+    :attr:`ModeChoice.vibration_frequency`); NaN without a duration."""
     if duration is None:
-        return math.nan
+        return math.nan, math.nan
     omega, part = fine
     if not omega.size:
-        return math.inf
+        return math.inf, math.nan
     coarse_omega = coarse[0]
     drift = np.full(omega.size, 2.0)
     m = min(omega.size, coarse_omega.size)
@@ -462,11 +471,12 @@ def _weighted_phase(fine, coarse, static: float, duration: float | None, excitat
         share = np.minimum(1.0, np.abs(part / static))
     else:
         share = np.ones(omega.size)
-    value = share * excitation.bound(omega) * drift
-    sharpen = value > 0.1 * accuracy
+    weight = share * excitation.bound(omega)
+    sharpen = (weight * drift > 0.1 * accuracy) | (weight >= accuracy)
     if np.any(sharpen):
-        value[sharpen] = share[sharpen] * excitation.shares(omega[sharpen]) * drift[sharpen]
-    return float(np.max(value))
+        weight[sharpen] = share[sharpen] * excitation.shares(omega[sharpen])
+    vibrating = omega[weight >= accuracy]
+    return float(np.max(weight * drift)), float(np.max(vibrating)) if vibrating.size else 0.0
 
 
 def choose_run_modes(build: Callable, options, motion, duration: float, output_step: float, request: AutoModes,

@@ -146,7 +146,8 @@ def start_background_compile() -> Path | None:
 
 def _warm_runs() -> None:
     """Two short compiled runs that compile (or load) every kernel a run calls: a clamped spin-up, and a damped,
-    loaded free hub (the dissipated-energy and external-work states, :func:`kernels.load_histories`)."""
+    loaded free hub (the dissipated-energy and external-work states, :func:`kernels.load_histories`); then the
+    after-run check's kernels (:func:`kernels.embedded_residuals`, :func:`kernels.newmark`) on two samples."""
     from samtb.model.beam import Beam, Hub
     from samtb.model.equations import ModelOptions, build_model
     from samtb.model.loads import Loads
@@ -162,6 +163,17 @@ def _warm_runs() -> None:
     loaded = build_model(beam, Hub(radius=0.1, moment_of_inertia=1.0), ModelOptions(modes=2, retardation_time=1e-3),
                          loads=Loads(gravity=(0.0, -9.81)))
     simulate_model(loaded, FreeHub.constant(0.1), 0.2, 0.1, engine="compiled")
+    import numpy as np
+
+    from samtb.solve import kernels
+
+    small, big = (kernels.pack(build_model(beam, Hub(), ModelOptions(modes=m)), None, strict=False) for m in (2, 4))
+    t, zeros = np.array([0.0, 0.1]), np.zeros(2)
+    q = np.zeros((2, small.n))
+    _, mass = kernels.embedded_residuals(small, big, np.arange(small.n, dtype=np.int64), t, zeros, q, q, zeros, zeros)
+    eye = np.eye(big.n)
+    kernels.newmark(np.ascontiguousarray(mass), np.zeros((big.n, big.n)), np.stack([eye, eye]), np.zeros((2, big.n)),
+                    t, np.zeros(big.n), 0.5, 0.25)
 
 
 def main() -> int:
