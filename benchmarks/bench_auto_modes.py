@@ -18,25 +18,40 @@ from pathlib import Path
 import numpy as np
 
 from samtb import api
+from samtb.model import bases, quadrature
 from samtb.io.case import case_from_dict, read_toml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def run(example: str, modes, omega=None, **model):
+def run(example: str, modes, omega=None, check=True, **model):
     data = copy.deepcopy(read_toml(EXAMPLES / example))
     data["model"]["modes"] = modes
     data["model"].update(model)
+    if modes == "auto":
+        data["model"]["check"] = check
     if omega is not None:
         data["motion"]["omega"] = omega
     case = case_from_dict(data, name=example, base_dir=EXAMPLES)
-    api._CHOICES.clear()                        # the cost of a fresh choice, not of the cache
+    _clear()                                    # the cost of a fresh choice and fresh models, as in a new process
     start = time.perf_counter()
     chosen = api.case_modes(case)
     choice_time = time.perf_counter() - start
     start = time.perf_counter()
     result = api.simulate(case)                 # the choice is cached now: this is the run alone
-    return result, choice_time, time.perf_counter() - start
+    run_time = time.perf_counter() - start
+    _clear()                                    # and the whole call, as `samtb simulate` makes it
+    start = time.perf_counter()
+    api.simulate(case)
+    return result, choice_time, run_time, time.perf_counter() - start
+
+
+def _clear() -> None:
+    """Forget the choices, models and rules made so far: the state of a new process."""
+    api._CHOICES.clear()
+    api._MODELS.clear()
+    bases._AT.clear()
+    quadrature._gauss_elements.cache_clear()
 
 
 def main(quick: bool) -> None:
@@ -70,31 +85,37 @@ def main(quick: bool) -> None:
 EXAMPLE_CASES = (("kane.toml", 5, 24), ("fgm_wedge.toml", 5, 20), ("robot_arm.toml", 3, 20), ("slew.toml", 3, 20),
                  ("slew_pd.toml", 3, 20), ("articulated_blade.toml", 6, 20), ("nrel5mw_blade.toml", 12, 24))
 #: repetitions of each timed run (the fastest is kept: the others are disturbed by the machine's load)
-REPEAT = 3
+REPEAT = 5
 
 
 def examples() -> None:
     """Per simulation example: the history error of its integer modes and of auto against the refined run, what
-    auto chooses, and the cost (fresh choice + run at the chosen size) / (run at the integer), fastest of
-    REPEAT each, taken back to back in this process."""
+    auto chooses, and the cost: one ``api.simulate`` call of the case with ``"auto"`` (choice, run, after-run
+    check) over one call with the example's integer, each from a fresh state (no cached choice, model or rule),
+    fastest of REPEAT each, interleaved in this process; beside it the choice alone and the check alone (the
+    auto run with ``check = true`` minus the run with ``check = false``, over the latter)."""
     run("kane.toml", 5)                          # load the compiled integrator once, outside the timings
     print("| example | integer modes: history error | auto: modes, estimate, history error | choice [s] | "
-          "run at auto [s] | run at the integer [s] | (choice + auto run) / integer run |")
-    print("|---|---|---|---|---|---|---|")
+          "auto: simulate [s] | integer: simulate [s] | auto / integer | check / run |")
+    print("|---|---|---|---|---|---|---|---|")
     for example, given, ref_modes in EXAMPLE_CASES:
         ref = run(example, ref_modes)[0].v_tip
-        fixed = [run(example, given) for _ in range(REPEAT)]
-        auto = [run(example, "auto") for _ in range(REPEAT)]
+        fixed, auto, unchecked = [], [], []
+        for _ in range(REPEAT):      # interleaved, so that a drift of the machine's speed hits all three alike
+            fixed.append(run(example, given))
+            auto.append(run(example, "auto"))
+            unchecked.append(run(example, "auto", check=False)[2])
+        unchecked = min(unchecked)
         m = auto[0][0].metadata
 
         def err(r):
             return float(np.max(np.abs(r.v_tip - ref)) / np.max(np.abs(ref)))
 
         choice, auto_run = min(a[1] for a in auto), min(a[2] for a in auto)
-        fixed_run = min(f[2] for f in fixed)
+        auto_call, fixed_call = min(a[3] for a in auto), min(f[3] for f in fixed)
         print(f"| {example} | {given}: {err(fixed[0][0]):.2g} | {m['modes']}: {m['modes_response_error']:.2g}, "
-              f"{err(auto[0][0]):.2g} | {choice:.3f} | {auto_run:.3f} | {fixed_run:.3f} | "
-              f"{(choice + auto_run) / fixed_run:.2f} |", flush=True)
+              f"{err(auto[0][0]):.2g} | {choice:.3f} | {auto_call:.3f} | {fixed_call:.3f} | "
+              f"{auto_call / fixed_call:.2f} | {max(auto_run - unchecked, 0.0) / unchecked:.0%} |", flush=True)
 
 
 if __name__ == "__main__":

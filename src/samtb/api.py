@@ -28,11 +28,38 @@ def model_of(case: Case) -> Model:
 
 
 def _build(case: Case, options) -> Model:
+    """The case's model for ``options``; cached per process on its inputs (:data:`_MODELS`): the automatic
+    choice builds the run's size and the size its after-run check compares with, and the run and the check
+    take those very models (a model is immutable: its arrays are read-only)."""
     if case.beam is None:
         raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
+    key = _digest((case.beam, case.hub, options, tuple(case.point_masses), case.loads))
+    model = _MODELS.get(key) if key is not None else None
+    if model is not None:
+        _MODELS.move_to_end(key)
+        return model
     if case.loads is not None:   # [loads]: gravity and external loads (docs/model.md §3.9)
-        return build_model(case.beam, case.hub, options, point_masses=case.point_masses, loads=case.loads)
-    return build_model(case.beam, case.hub, options, point_masses=case.point_masses)
+        model = build_model(case.beam, case.hub, options, point_masses=case.point_masses, loads=case.loads)
+    else:
+        model = build_model(case.beam, case.hub, options, point_masses=case.point_masses)
+    if key is not None:
+        _MODELS[key] = model
+        while len(_MODELS) > _MODEL_CACHE_SIZE:
+            _MODELS.popitem(last=False)
+    return model
+
+
+#: the models built in this process, keyed on the digest of their inputs (:func:`_build`)
+_MODELS: "OrderedDict[str, Model]" = OrderedDict()
+_MODEL_CACHE_SIZE = 16
+
+
+def _digest(inputs) -> str | None:
+    """A digest of picklable ``inputs``; None when they cannot be pickled (then nothing is cached)."""
+    try:
+        return hashlib.sha256(pickle.dumps(inputs, protocol=4)).hexdigest()
+    except Exception:  # noqa: BLE001 - an unpicklable input is only an uncached build
+        return None
 
 
 @dataclass(frozen=True)

@@ -112,8 +112,10 @@ class Excitation:
         if self.motion is not None and omegas.size and float(np.max(omegas)) * (t[1] - t[0]) > FILON_MAX:
             nonzero = np.flatnonzero(accel != 0.0)
             end = float(t[min(nonzero[-1] + 1, t.size - 1)]) if nonzero.size else float(t[-1])
-            count = min(MAX_MOTION_SAMPLES, int(math.ceil(float(np.max(omegas)) * end / FILON_MAX)) + 1)
-            if count > t.size * end / t[-1]:
+            # resample for the frequencies the most samples resolve; the others keep the bound
+            reach = omegas[omegas * end / (MAX_MOTION_SAMPLES - 1) <= FILON_MAX]
+            count = int(math.ceil(float(np.max(reach)) * end / FILON_MAX)) + 1 if reach.size else 0
+            if end > 0.0 and count > t.size * end / t[-1]:
                 if count not in self._resampled:
                     fine = np.linspace(0.0, end, count)
                     self._resampled[count] = (fine, np.array([self.motion(x)[2] for x in fine], dtype=float))
@@ -133,8 +135,8 @@ _GL_NODES, _GL_WEIGHTS = 0.5 * (_GL_NODES + 1.0), 0.5 * _GL_WEIGHTS
 #: integrated share of a spin-up is within 0.2 % of the closed form (tests/analysis/test_vibration_share.py);
 #: beyond, the interpolant smooths the jumps of F'' that ring the mode (1.5 % at omega h = 1, 25 % low at 3)
 FILON_MAX = 0.5
-#: the most samples :meth:`Excitation.shares` evaluates a motion on (about 12 ms)
-MAX_MOTION_SAMPLES = 16001
+#: the most samples :meth:`Excitation.shares` evaluates a motion on (about 6 ms)
+MAX_MOTION_SAMPLES = 8001
 
 
 def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
@@ -563,7 +565,7 @@ def smooth_model(beam, point_masses=()) -> bool:
 
 
 #: the samples of a prescribed motion over the duration (peak speed, :class:`Excitation`)
-MOTION_SAMPLES = 4001
+MOTION_SAMPLES = 2001
 
 
 def _is_prescribed(motion) -> bool:

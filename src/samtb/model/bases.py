@@ -78,6 +78,43 @@ class ShapeFamily:
         return self.evaluate(np.zeros(1))[0][0]
 
 
+#: :func:`evaluate_at`'s values, keyed on the family and the points
+_AT: dict = {}
+_AT_SIZE = 256
+
+
+#: :func:`evaluate_at` evaluates a family at least this wide and keeps its first columns
+WIDE = 8
+
+
+def _widened(family: ShapeFamily) -> ShapeFamily:
+    """The same family with at least :data:`WIDE` functions: the families are hierarchical, the first ``size``
+    functions of a wider one are the family's own (bit for bit: each column is its own polynomial or sine)."""
+    if isinstance(family, WithConstant):
+        return WithConstant(_widened(family.family))
+    if isinstance(family, (Sine, Legendre, IntegratedLegendre)):
+        return type(family)(max(family.size, WIDE))
+    return family
+
+
+def evaluate_at(family: ShapeFamily, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``family.evaluate(xi)`` as read-only arrays, from one evaluation of the widened family (:func:`_widened`)
+    cached per process on (family, xi): a model's quadrature nodes are the same for every size, and the
+    automatic choice of modes builds several sizes (docs/model.md §8.5)."""
+    xi = np.ascontiguousarray(xi, dtype=float)
+    wide = _widened(family)
+    key = (wide, xi.tobytes())
+    hit = _AT.get(key)
+    if hit is None:
+        hit = tuple(np.array(a, dtype=float) for a in wide.evaluate(xi))
+        for a in hit:
+            a.setflags(write=False)
+        if len(_AT) >= _AT_SIZE:
+            _AT.pop(next(iter(_AT)))
+        _AT[key] = hit
+    return hit[0][:, : family.size], hit[1][:, : family.size]
+
+
 @dataclass(frozen=True)
 class Sine(ShapeFamily):
     r"""Paper eq. 8: :math:`\phi_i(\xi) = \sin((i - 1/2)\pi\xi)/\sqrt{2}`, ``i = 1..size``."""

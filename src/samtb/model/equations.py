@@ -75,7 +75,7 @@ import numpy as np
 import scipy.linalg
 
 from samtb.model.attachments import PointMass
-from samtb.model.bases import FieldBases, field_bases
+from samtb.model.bases import FieldBases, evaluate_at, field_bases
 from samtb.model.beam import Beam, Hub
 from samtb.model.loads import Loads
 from samtb.model.quadrature import AxialQuadrature, gauss_elements, quadrature_rule
@@ -612,12 +612,12 @@ def _point_mass_rows(point_masses, bases, quad, length, to_dyn):
         if ends.size != 1:
             raise AssertionError(f"point mass at xi = {xi} is not an element boundary")
         rows[i] = np.where(quad.xi < ends[0], quad.weights, 0.0) * length
-        pa, _ = bases.alpha.evaluate(np.array([xi]))
+        pa, _ = evaluate_at(bases.alpha, np.array([xi]))
         if bases.condensed is None:
             pc = np.zeros((1, 0))
             psi_a, psi_c = pa, pc
         else:
-            pc, _ = bases.condensed.evaluate(np.array([xi]))
+            pc, _ = evaluate_at(bases.condensed, np.array([xi]))
             psi_a, psi_c = (np.zeros_like(pa), pc) if bases.condensed_field == "psi" else (pa, -pc)
         psi_rows.append(to_dyn(psi_a, psi_c)[0])
     psi = np.array(psi_rows) if psi_rows else None
@@ -651,14 +651,14 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     props = beam.properties(quad.xi)
     wl = quad.weights * length
 
-    pa, dpa = bases.alpha.evaluate(quad.xi)
-    pe, _ = bases.epsilon.evaluate(quad.xi)
+    pa, dpa = evaluate_at(bases.alpha, quad.xi)
+    pe, _ = evaluate_at(bases.epsilon, quad.xi)
     dpa = dpa / length
     na, ne = pa.shape[1], pe.shape[1]
 
     shear = bases.condensed is not None
     if shear:
-        pc, dpc = bases.condensed.evaluate(quad.xi)
+        pc, dpc = evaluate_at(bases.condensed, quad.xi)
         dpc = dpc / length
         nc = pc.shape[1]
         zero_a = np.zeros_like(pa)
@@ -668,10 +668,9 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
         else:                                    # gamma = Phi_c C, psi = alpha - gamma
             psi_a, psi_c, dpsi_a, dpsi_c = pa, -pc, dpa, -dpc
             gam_a, gam_c = np.zeros_like(pa), pc
-        r_a0, r_c0 = bases.alpha.root(), bases.condensed.root()
+        (r_a0, d_a0), (r_c0, d_c0) = (evaluate_at(f, np.zeros(1)) for f in (bases.alpha, bases.condensed))
+        r_a0, r_c0 = r_a0[0], r_c0[0]
         g_root_a, g_root_c = (r_a0, -r_c0) if bases.condensed_field == "psi" else (np.zeros(na), r_c0)
-        _, d_a0 = bases.alpha.evaluate(np.zeros(1))
-        _, d_c0 = bases.condensed.evaluate(np.zeros(1))
         if bases.condensed_field == "psi":
             ps_root_a, ps_root_c = np.zeros(na), d_c0[0] / length
         else:
@@ -681,7 +680,7 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
         psi_a, psi_c = pa, np.zeros((pa.shape[0], 0))
         dpsi_a, dpsi_c = dpa, np.zeros((pa.shape[0], 0))
         gam_a, gam_c = np.zeros_like(pa), np.zeros((pa.shape[0], 0))
-        _, d_a0 = bases.alpha.evaluate(np.zeros(1))
+        _, d_a0 = evaluate_at(bases.alpha, np.zeros(1))
         ps_root_a, ps_root_c = d_a0[0] / length, np.zeros(0)
         g_root_a, g_root_c = np.zeros(na), np.zeros(0)
 
@@ -694,8 +693,8 @@ def build_model(beam: Beam, hub: Hub = Hub(), options: ModelOptions = ModelOptio
     dynamic_c = shear and opts.rotary_inertia
     if hinge.hinged:
         # psi(0) on (A, C): U_h = 1/2 k psi(0)^2 joins U before the condensation (docs/model.md §3.10)
-        psi0_a = np.zeros(na) if shear else bases.alpha.root()
-        psi0_c = bases.condensed.root() if shear else np.zeros(0)
+        psi0_a = np.zeros(na) if shear else evaluate_at(bases.alpha, np.zeros(1))[0][0]
+        psi0_c = evaluate_at(bases.condensed, np.zeros(1))[0][0] if shear else np.zeros(0)
         psi0 = np.concatenate([psi0_a, psi0_c])
         k_material = k_ac
         k_ac = k_ac + hinge.stiffness * np.outer(psi0, psi0)

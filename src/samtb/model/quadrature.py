@@ -25,6 +25,7 @@ for smooth integrands. Everything here is in the dimensionless coordinate
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre as npleg
@@ -93,7 +94,16 @@ def gauss_elements(elements: int = 4, points: int = 12, root_grading: float = 1.
         every element lies inside one station interval, where a piecewise-linear property is
         one polynomial and each element's Gauss rule integrates it exactly. Without stations
         the rule is the one above, unchanged.
+
+    The rules are cached per process (their arrays are read-only): every size of a model asks for the same one.
     """
+    key = None if stations is None else tuple(float(s) for s in np.asarray(stations, float).ravel())
+    return _gauss_elements(int(elements), int(points), float(root_grading), key)
+
+
+@lru_cache(maxsize=64)
+def _gauss_elements(elements: int, points: int, root_grading: float, stations) -> AxialQuadrature:
+    """:func:`gauss_elements` (``stations`` a tuple or None)."""
     if elements < 1 or points < 2:
         raise ValueError("gauss_elements needs elements >= 1 and points >= 2")
     if root_grading <= 0:
