@@ -20,7 +20,7 @@ import pytest
 from samtb import api
 from samtb.analysis.convergence import Excitation, vibration_share
 from samtb.io.case import case_from_dict
-from samtb.model.motion import SpinUp
+from samtb.model.motion import Slew, SpinUp
 
 from tests.conftest import EXAMPLES, load_example
 
@@ -30,7 +30,7 @@ TAU, OMEGA0, DURATION = 15.0, 4.0, 30.0
 def spin_up(samples: int) -> Excitation:
     t = np.linspace(0.0, DURATION, samples)
     motion = SpinUp(OMEGA0, TAU)
-    return Excitation(t, np.array([motion(x)[2] for x in t]), motion)
+    return Excitation(t, np.array([motion(x)[2] for x in t]), motion, motion.acceleration_smoothness)
 
 
 def closed_form(omega: float) -> float:
@@ -49,12 +49,26 @@ def test_spin_up_share_is_the_closed_form(k, samples):
     assert got == pytest.approx(closed_form(omega), rel=1e-2)
 
 
-def test_bound_holds_and_step_rings_fully():
-    """The bound |F(0)| + (|F'(0)| + TV(F')) / omega is never below the integrated share; a step of F
-    (constant hub acceleration from t = 0) leaves a free vibration as large as its quasi-static response."""
-    exc = spin_up(4001)
-    omegas = np.geomspace(0.5, 5000.0, 40)
-    assert np.all(exc.bound(omegas) >= exc.shares(omegas) * (1 - 1e-12))
+@pytest.mark.parametrize("motion", [SpinUp(OMEGA0, TAU), Slew(1.5, 2.0, 0.5, "cycloidal"),
+                                    Slew(1.5, 2.0, 0.5, "bang-bang"), Slew(1.5, 2.0, 0.5, "trapezoidal")],
+                         ids=["spin-up", "cycloidal", "bang-bang", "trapezoidal"])
+def test_bound_holds(motion):
+    """The bound of the motion's smoothness class (s = 2 spin-up, 1 cycloidal slew, 0 bang-bang and trapezoidal:
+    sum_{j<s} |F^(j)(0)| / omega^j + (|F^(s)(0)| + TV(F^(s))) / omega^s) is never below the integrated share,
+    at frequencies the 40001 samples resolve (omega h <= 0.5) and on the coarse 401 samples' bound; 1 % allowed
+    for the fine samples' own integration error (measured <= 0.2 %)."""
+    t = np.linspace(0.0, 6.0, 40001)
+    fine = Excitation(t, np.array([motion(x)[2] for x in t]), None, motion.acceleration_smoothness)
+    coarse_t = np.linspace(0.0, 6.0, 401)
+    coarse = Excitation(coarse_t, np.array([motion(x)[2] for x in coarse_t]), None, motion.acceleration_smoothness)
+    omegas = np.geomspace(0.5, 3000.0, 30)
+    exact = fine.shares(omegas)
+    assert np.all(coarse.bound(omegas) >= exact * (1 - 1e-2)), (coarse.bound(omegas) / exact).min()
+
+
+def test_step_rings_fully():
+    """A step of F (constant hub acceleration from t = 0) leaves a free vibration as large as its quasi-static
+    response; no hub acceleration, no weighting."""
     t = np.linspace(0.0, 10.0, 2001)
     assert vibration_share(t, np.ones_like(t), 7.0) == pytest.approx(1.0, rel=1e-9)
     assert vibration_share(t, np.zeros_like(t), 7.0) == 1.0      # no hub acceleration: no weighting

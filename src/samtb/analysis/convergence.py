@@ -103,6 +103,8 @@ class Excitation:
     t: np.ndarray
     accel: np.ndarray
     motion: object = None
+    #: the continuous derivatives of ``accel`` (the motion's ``acceleration_smoothness``; 0 unless it says)
+    smoothness: int = 0
     _resampled: dict = field(default_factory=dict, repr=False, compare=False)
 
     def shares(self, omegas) -> np.ndarray:
@@ -120,11 +122,11 @@ class Excitation:
                     fine = np.linspace(0.0, end, count)
                     self._resampled[count] = (fine, np.array([self.motion(x)[2] for x in fine], dtype=float))
                 t, accel = self._resampled[count]
-        return vibration_share(t, accel, omegas)
+        return vibration_share(t, accel, omegas, smoothness=self.smoothness)
 
     def bound(self, omegas) -> np.ndarray:
         """The bound of :func:`vibration_share` alone (cheaper; no integration)."""
-        return vibration_share(self.t, self.accel, omegas, exact=False)
+        return vibration_share(self.t, self.accel, omegas, exact=False, smoothness=self.smoothness)
 
 
 #: Gauss-Legendre rule on [0, 1] for the Filon moments of :func:`vibration_share` (exact to round-off for
@@ -139,7 +141,7 @@ FILON_MAX = 0.5
 MAX_MOTION_SAMPLES = 8001
 
 
-def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
+def vibration_share(t, accel, omega, exact: bool = True, smoothness: int = 0) -> np.ndarray:
     r"""The free vibration a hub acceleration leaves in a mode of frequency ``omega``, over its quasi-static peak.
 
     For :math:`\ddot\eta + \omega^2\eta = -bF(t)` from rest, integration by parts of Duhamel's integral splits
@@ -150,11 +152,17 @@ def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
 
         a(t) = F(t) - \tfrac{i}{\omega}F'(t) + i\omega e^{i\omega t}\int_0^t F e^{-i\omega s}ds
              = F(0) - \tfrac{i}{\omega}F'(0) - \tfrac{i}{\omega}e^{i\omega t}\int_0^t e^{-i\omega s}\,dF'(s),
-        \qquad |a| \le |F(0)| + \frac{|F'(0)| + \mathrm{TV}(F')}{\omega}
+    (the term :math:`-iF'/\omega` removes the first slow correction, which does not oscillate). Integrating
+    by parts as often as F's ``smoothness`` s (its continuous derivatives) allows bounds it at any frequency,
 
-    (the term :math:`-iF'/\omega` removes the first slow correction, which does not oscillate;
-    :math:`\mathrm{TV}(F')` the total variation of :math:`F'`, its jumps included: the bound holds at any
-    frequency). Returns :math:`w = \max_t|a|/\max_t|F|`. With ``exact`` the integral is Filon's: F between
+    .. math::
+
+        |a| \le \sum_{j<s}\frac{|F^{(j)}(0)|}{\omega^j} + \frac{|F^{(s)}(0)| + \mathrm{TV}(F^{(s)})}{\omega^s},
+        \qquad s \le 2,
+
+    :math:`\mathrm{TV}` the total variation (jumps included) from the samples' finite differences, reliable
+    because :math:`F^{(s-1)}` is continuous: a spin-up (s = 2) leaves :math:`O(\omega^{-2})`, a cycloidal slew
+    (s = 1, its rate jumps) :math:`O(\omega^{-1})`, a bang-bang slew (s = 0, F jumps) rings at full size. Returns :math:`w = \max_t|a|/\max_t|F|`. With ``exact`` the integral is Filon's: F between
     samples the cubic Hermite interpolant of F and F' (F' by finite differences), integrated against
     :math:`e^{-i\omega s}` exactly (moments by a 48-point Gauss rule), accurate to 0.2 % up to
     :math:`\omega h \le` :data:`FILON_MAX` (h the samples' step) — a slow input leaves a free vibration far
@@ -175,7 +183,10 @@ def vibration_share(t, accel, omega, exact: bool = True) -> np.ndarray:
     d1 = np.gradient(f, t)
     good = (w > 0) & np.isfinite(w)
     wg = np.where(good, w, 1.0)
-    bound = (abs(f[0]) + (abs(d1[0]) + float(np.sum(np.abs(np.diff(d1))))) / wg) / peak
+    order = min(max(int(smoothness), 0), 2)
+    derivs = [f, d1, np.gradient(d1, t)][: order + 1]
+    bound = sum(abs(d[0]) / wg**j for j, d in enumerate(derivs[:-1]))
+    bound = (bound + (abs(derivs[-1][0]) + float(np.sum(np.abs(np.diff(derivs[-1]))))) / wg**order) / peak
     out[good] = bound[good]
     use = good & (w * h <= FILON_MAX) & bool(exact)
     if np.any(use):
@@ -599,7 +610,8 @@ def hub_samples(motion, duration: float) -> tuple[float, Excitation | None]:
     if hasattr(motion, "initial_speed"):      # a free hub
         return abs(float(motion.initial_speed)), None
     t, hist = _motion_samples(motion, duration)
-    return float(np.max(np.abs(hist[:, 1]))), Excitation(t, hist[:, 2].copy(), motion)
+    return (float(np.max(np.abs(hist[:, 1]))),
+            Excitation(t, hist[:, 2].copy(), motion, int(getattr(motion, "acceleration_smoothness", 0))))
 
 
 def converged_value(evaluate: Callable, request: AutoModes, smallest: int = 1) -> tuple[int, float]:

@@ -169,6 +169,10 @@ class SpinUp:
     def __call__(self, t: float):
         return spin_up_law(self.omega, self.ramp_time, t)
 
+    #: the derivatives of the hub acceleration that are continuous (0, 1, ...): θ̈ and its rate are continuous,
+    #: its second derivative jumps at 0 and ``ramp_time`` (docs/model.md §8.5, the weighted phase bound)
+    acceleration_smoothness = 2
+
 
 @dataclass(frozen=True)
 class ConstantSpeed:
@@ -186,6 +190,9 @@ class ConstantSpeed:
 
     def __call__(self, t: float):
         return constant_speed_law(self.omega, self.angle, t)
+
+    #: θ̈ = 0: every derivative continuous (as :attr:`SpinUp.acceleration_smoothness`)
+    acceleration_smoothness = 2
 
 
 class _SlewProfile:
@@ -239,6 +246,12 @@ class Slew(_SlewProfile):
         if not math.isfinite(self.start_time) or self.start_time < 0:
             raise ValueError(f"start_time must be a finite number >= 0, got {self.start_time!r}")
         self._check_profile()
+
+    @property
+    def acceleration_smoothness(self) -> int:
+        """The derivatives of θ̈ that are continuous: 1 for the cycloidal profile (θ̈ continuous, its rate jumps at
+        the ends), 0 for the others (θ̈ jumps at :attr:`breakpoints`); a shaper's convolution keeps the class."""
+        return 1 if self.profile == "cycloidal" else 0
 
     @property
     def breakpoints(self) -> tuple[float, ...]:
@@ -295,6 +308,9 @@ class TabulatedMotion:
     time: tuple[float, ...]
     angle: tuple[float, ...]
     _spline: object = field(init=False, repr=False, compare=False)
+
+    #: a natural C2 spline: θ̈ is continuous (zero at the ends), its rate jumps at the stations
+    acceleration_smoothness = 1
 
     def __post_init__(self):
         t = np.asarray(self.time, float)
