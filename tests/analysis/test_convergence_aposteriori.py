@@ -149,3 +149,21 @@ def test_quasi_static_run_is_checked_on_few_samples():
     assert check.samples <= SAMPLES + 1
     assert check.error == pytest.approx(run.metadata["modes_checked_error"], rel=1e-12)
     _honest(check, true)
+
+
+def test_estimate_is_honest_on_a_tabulated_blade():
+    """examples/nrel5mw_blade.toml (a 49-station property table: algebraic convergence, the tail factor of
+    docs/model.md §8.5 item 9 applies), 8 modes checked against 10, at the example's tolerance (its error, 6e-3,
+    lies far above the time integration's): the estimate within a factor 3 of the true error against 24 modes
+    (measured 5.25e-3 vs 5.96e-3, 0.88; 12 modes against 16: 5.5e-3 vs 3.3e-3, 1.66)."""
+    data = copy.deepcopy(load_example("nrel5mw_blade.toml"))
+    data["model"]["modes"] = 8
+    case = case_from_dict(data, base_dir=EXAMPLES)
+    run = api.simulate(case)
+    data["model"]["modes"] = 24
+    ref = api.simulate(case_from_dict(data, base_dir=EXAMPLES)).v_tip
+    true = float(np.max(np.abs(run.v_tip - ref)) / np.max(np.abs(ref)))
+    check = residual_check(run, lambda o: api._build(case, o), case.options,
+                           smooth=smooth_model(case.beam, case.point_masses))
+    assert check.check_size == 10
+    _honest(check, true)
