@@ -50,6 +50,7 @@ def _clear() -> None:
     """Forget the choices, models and rules made so far: the state of a new process."""
     api._CHOICES.clear()
     api._MODELS.clear()
+    api._SAMPLES.clear()
     bases._AT.clear()
     quadrature._gauss_elements.cache_clear()
 

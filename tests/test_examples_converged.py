@@ -70,17 +70,12 @@ def integer_examples() -> list[Path]:
 INTEGER = integer_examples()
 
 
-def next_size(n: int) -> int:
-    """The size auto compares ``n`` with (:func:`samtb.analysis.convergence.next_size`)."""
-    return convergence.next_size(n)
-
-
 def estimate(monkeypatch, path: Path, analysis=None):
     """The automatic choice restricted to the pair (N, next ladder size): its ModeChoice."""
     data = copy.deepcopy(read_toml(path))
     n = data["model"]["modes"]
-    data["model"].update(modes="auto", max_modes=next_size(n))
-    monkeypatch.setattr(convergence, "LADDER", (n, next_size(n)))
+    data["model"].update(modes="auto", max_modes=convergence.next_size(n))
+    monkeypatch.setattr(convergence, "LADDER", (n, convergence.next_size(n)))
     case = case_from_dict(data, name=path.stem, base_dir=path.parent)
     if analysis is None:
         monkeypatch.setattr(api, "_CHOICES", type(api._CHOICES)())     # no choice cached under the full ladder

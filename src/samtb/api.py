@@ -84,7 +84,7 @@ def case_modes(case: Case) -> CaseModes:
     duration = case.simulation.duration if case.simulation is not None else 1.0
     motion = case.motion if case.motion is not None else ConstantSpeed(0.0, 0.0)
     hub_only = _hub_only(case, motion)
-    samples = hub_samples(motion, duration)
+    samples = _hub_samples(motion, duration)
     key = _choice_key(case, samples, motion_time_scale(motion, step), duration, hub_only)
     choice = _CHOICES.get(key) if key is not None else None
     if choice is None:
@@ -98,6 +98,24 @@ def case_modes(case: Case) -> CaseModes:
     else:
         _CHOICES.move_to_end(key)
     return CaseModes(replace(case.options, modes=choice.modes), choice)
+
+
+def _hub_samples(motion, duration: float):
+    """:func:`samtb.analysis.convergence.hub_samples` (the motion sampled in Python, ~2 ms), once per process
+    per (motion, duration): every ``simulate`` of an ``"auto"`` case needs them for its choice's cache key."""
+    key = _digest((motion, float(duration)))
+    hit = _SAMPLES.get(key) if key is not None else None
+    if hit is None:
+        hit = hub_samples(motion, duration)
+        if key is not None:
+            _SAMPLES[key] = hit
+            while len(_SAMPLES) > _MODEL_CACHE_SIZE:
+                _SAMPLES.popitem(last=False)
+    return hit
+
+
+#: :func:`_hub_samples` of this process
+_SAMPLES: "OrderedDict[str, tuple]" = OrderedDict()
 
 
 def _hub_only(case: Case, motion) -> bool:
@@ -124,12 +142,8 @@ def _choice_key(case: Case, samples, tau: float, duration: float, hub_only: bool
     """A digest of the inputs of the choice; None when one cannot be pickled (then no caching)."""
     speed, excitation = samples
     accel = None if excitation is None or not hub_only else excitation.accel.tobytes()
-    try:
-        blob = pickle.dumps((case.beam, case.hub, case.options, tuple(case.point_masses), case.loads,
-                             float(speed), float(tau), accel, float(duration), case.auto_modes), protocol=4)
-    except Exception:  # noqa: BLE001 - an unpicklable input is only an uncached choice
-        return None
-    return hashlib.sha256(blob).hexdigest()
+    return _digest((case.beam, case.hub, case.options, tuple(case.point_masses), case.loads,
+                    float(speed), float(tau), accel, float(duration), case.auto_modes))
 
 
 def simulate(case: Case, *, progress=None, **overrides) -> SimulationResult:

@@ -1,7 +1,7 @@
 r"""A-posteriori check of ``[model] modes = "auto"``: the residual of the run in the next size's equations.
 
 After the run with N modes per field (docs/model.md §8.5, "After the run") the run's own state is put into
-the model of the next ladder size N' (:func:`samtb.analysis.convergence.next_size`) and the N'-model's
+the model of the size N is compared with, N' (:func:`samtb.analysis.convergence.next_size`), and the N'-model's
 equations of motion are evaluated there. The default and paper bases are hierarchical (the shape functions of
 size N are the first N of size N', :mod:`samtb.model.bases`), so the N-mode fields are represented exactly by
 padding each field's coefficients with zeros (:func:`embed`). At a subsample of the output times the residual
@@ -31,9 +31,11 @@ quasi-static start :math:`\delta(0) = -K_T^{-1}r(0)`: the modes far above the sa
 quasi-statically (the mode-acceleration limit, the share of the truncated modes), the vibrating modes the
 samples resolve answer dynamically, so the resonant growth a vibrating mode's frequency error forces — a
 phase drift that a purely quasi-static correction misses (measured on examples/robot_arm.toml: 150 times
-too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_1 h \le` :data:`RESOLUTION`
-with :math:`\omega_1` the lowest frequency of the N'-model at the peak, between :data:`SAMPLES` and
-:data:`MAX_SAMPLES`, plus the time of the peak. The estimate is
+too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_v h \le` :data:`RESOLUTION` with
+:math:`\omega_v` the highest frequency whose free vibration matters (the choice's
+:attr:`~samtb.analysis.convergence.ModeChoice.vibration_frequency`, when it knows it) or else the lowest frequency
+of the N'-model at the peak, between :data:`SAMPLES` and :data:`MAX_SAMPLES`, plus the time of the peak. The
+estimate is
 
 .. math::
 
@@ -60,7 +62,7 @@ from samtb.analysis.convergence import next_size, tail_factor
 
 __all__ = ["ResidualCheck", "residual_check", "embed", "SAMPLES"]
 
-#: the most output times the check evaluates (evenly spaced, plus the time of the peak |v_tip|)
+#: the fewest output times the check evaluates (evenly spaced, plus the time of the peak |v_tip|)
 SAMPLES = 60
 #: the most output times evaluated
 MAX_SAMPLES = 1000
@@ -307,8 +309,6 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     big = build(replace(options, modes=n_big))
     idx = embed(small, big)
     loaded = small.loads.active
-    # the samples: resolve the lowest vibration of the N'-model at the peak (omega_1 h <= RESOLUTION), at
-    # least SAMPLES, at most MAX_SAMPLES and the output times
     i_peak = int(np.argmax(np.abs(v)))
     ref = np.zeros(big.n)
     ref[idx] = np.asarray(result.q[i_peak], float)
@@ -319,12 +319,15 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     elastic = relative_rest_tangent(big, ref, 0.0)[1]
     centrifugal = relative_rest_tangent(big, ref, 1.0)[1] - elastic
     t0 = loaded_rest_tangent(big, ref, 0.0, th_peak, t_peak)[1] if loaded else elastic
-    omega1 = _lowest_frequency(big.mass_and_bias(ref, np.zeros_like(ref), w_peak)[0][1:, 1:],
-                               t0 + w_peak * w_peak * centrifugal)
+    # the samples resolve what vibrates (omega h <= RESOLUTION): the choice's vibration frequency, else the lowest
+    # frequency of the N'-model at the peak; at least SAMPLES, at most MAX_SAMPLES and the output times
     if vibration is not None and math.isfinite(vibration):
-        omega1 = float(vibration)
+        omega = float(vibration)
+    else:
+        omega = _lowest_frequency(big.mass_and_bias(ref, np.zeros_like(ref), w_peak)[0][1:, 1:],
+                                  t0 + w_peak * w_peak * centrifugal)
     span = float(result.t[-1] - result.t[0])
-    count = min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(span * omega1 / RESOLUTION)) + 1))
+    count = min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(span * omega / RESOLUTION)) + 1))
     k = sample_indices(v, count)
     q, qd = np.asarray(result.q, float)[k], np.asarray(result.q_dot, float)[k]
     theta = np.asarray(result.theta, float)[k]

@@ -30,26 +30,20 @@ at 20 modes), so the estimate is the tail of the algebraic sequence,
 :data:`ALGEBRAIC_ORDER` (:math:`p = 2`; measured :math:`p \approx 3` on the NREL 5-MW blade's first
 edgewise frequency, 12 … 48 modes): the geometric sum of the changes still to come.
 
-The phase bound. A vibrating mode (below the cutoff) whose frequency changes by :math:`\delta\omega_k` to the
-next size drifts in phase by :math:`\delta\omega_k T` over the duration :math:`T`; the tip error this causes is
-that phase times the mode's *vibration* amplitude, not times the peak response. For a prescribed hub motion
-without loads that starts in equilibrium the hub acceleration :math:`F(t) = \ddot\theta(t)` is the only
-excitation, and the single-mode model :math:`\ddot\eta + \omega^2\eta = -bF(t)`, :math:`\eta(0) = \dot\eta(0) = 0`,
-splits exactly (integration by parts of Duhamel's integral) into the quasi-static response :math:`-bF(t)/\omega^2`
-and a vibration of amplitude :math:`(b/\omega^2)\,a(t)`,
-
-.. math::
-
-    a(t) = \Bigl|F(t) + i\omega e^{i\omega t}\int_0^t F(s)e^{-i\omega s}\,ds\Bigr|,
-
-so the vibration's share of the quasi-static peak is :math:`w_k = \max_t a(t) / \max_t|F|` at
-:math:`\omega = \omega_k` (:func:`vibration_share`): small for a motion slow against the mode
-(Kane's 15 s spin-up on a 3.3 rad/s mode: :math:`w_1 \approx 0.02`), about 1 for an abrupt one. The phase
-bound is :math:`\max_k w_k\,|\delta\omega_k|\,T`. It is a bound for the lowest mode, which carries the
-quasi-static peak, and conservative for the higher ones (their quasi-static share of the peak is smaller).
-Anything else that excites vibration — loads (gravity), a feedback or free hub, a start out of equilibrium
-— gets :math:`w_k = 1`, the unweighted bound. The after-run check (:mod:`samtb.analysis.aposteriori`)
-measures the drift the run actually has.
+The phase bound. A vibrating mode whose frequency changes by :math:`\delta\omega_k` to the compared size
+drifts in phase by :math:`\delta\omega_k T` over the duration :math:`T`; the tip error this causes is that phase
+times the mode's *vibration* amplitude, not times the peak response. Unweighted (:func:`_phase`), the bound is
+:math:`\max_k |\delta\omega_k| T` over the modes below the cutoff, as if each vibrated at the size of the peak.
+For a prescribed hub motion without loads that starts in equilibrium the hub acceleration
+:math:`F(t) = \ddot\theta(t)` is the only excitation, and the bound is weighted (:func:`_weighted_phase`):
+:math:`\max_k r_k w_k \min(2, |\delta\omega_k| T)` over every undamped mode, :math:`r_k` the mode's share of
+the quasi-static tip response (:func:`tip_participation`) and :math:`w_k` the free vibration the motion leaves
+in a single mode of that frequency over its quasi-static peak (:func:`vibration_share`, from the exact split of
+Duhamel's integral): small for a motion slow against the mode (Kane's 15 s spin-up on its 3.3 rad/s mode:
+:math:`w_1 \approx 0.016`), about 1 for an abrupt one; a mode fully out of phase errs by at most twice its
+amplitude. Anything else that excites vibration — loads (gravity), a feedback or free hub, a start out of
+equilibrium — gets the unweighted bound. The after-run check (:mod:`samtb.analysis.aposteriori`) measures the
+drift the run actually has.
 """
 
 from __future__ import annotations
@@ -151,7 +145,8 @@ def vibration_share(t, accel, omega, exact: bool = True, smoothness: int = 0) ->
     .. math::
 
         a(t) = F(t) - \tfrac{i}{\omega}F'(t) + i\omega e^{i\omega t}\int_0^t F e^{-i\omega s}ds
-             = F(0) - \tfrac{i}{\omega}F'(0) - \tfrac{i}{\omega}e^{i\omega t}\int_0^t e^{-i\omega s}\,dF'(s),
+             = F(0) - \tfrac{i}{\omega}F'(0) - \tfrac{i}{\omega}e^{i\omega t}\int_0^t e^{-i\omega s}\,dF'(s)
+
     (the term :math:`-iF'/\omega` removes the first slow correction, which does not oscillate). Integrating
     by parts as often as F's ``smoothness`` s (its continuous derivatives) allows bounds it at any frequency,
 
@@ -162,7 +157,9 @@ def vibration_share(t, accel, omega, exact: bool = True, smoothness: int = 0) ->
 
     :math:`\mathrm{TV}` the total variation (jumps included) from the samples' finite differences, reliable
     because :math:`F^{(s-1)}` is continuous: a spin-up (s = 2) leaves :math:`O(\omega^{-2})`, a cycloidal slew
-    (s = 1, its rate jumps) :math:`O(\omega^{-1})`, a bang-bang slew (s = 0, F jumps) rings at full size. Returns :math:`w = \max_t|a|/\max_t|F|`. With ``exact`` the integral is Filon's: F between
+    (s = 1, its rate jumps) :math:`O(\omega^{-1})`, a bang-bang slew (s = 0, F jumps) rings at full size.
+
+    Returns :math:`w = \max_t|a|/\max_t|F|`. With ``exact`` the integral is Filon's: F between
     samples the cubic Hermite interpolant of F and F' (F' by finite differences), integrated against
     :math:`e^{-i\omega s}` exactly (moments by a 48-point Gauss rule), accurate to 0.2 % up to
     :math:`\omega h \le` :data:`FILON_MAX` (h the samples' step) — a slow input leaves a free vibration far
@@ -507,10 +504,9 @@ def choose_run_modes(build: Callable, options, motion, duration: float, output_s
                         smooth=smooth, excitation=excitation if hub_only else None)
 
 
-def _phase(fine, coarse, cutoff: float, duration: float | None, excitation: Excitation | None = None) -> float:
-    """max_k w_k |omega_k(fine) - omega_k(coarse)| * duration [rad] over the modes below ``cutoff`` (ranks agree),
-    w_k the mode's :func:`vibration_share` of the ``excitation`` at omega_k(fine) (1 without one); NaN without a
-    duration, inf when the coarse basis lacks one of them."""
+def _phase(fine, coarse, cutoff: float, duration: float | None) -> float:
+    """The unweighted phase bound: max_k |omega_k(fine) - omega_k(coarse)| * duration [rad] over the modes below
+    ``cutoff`` (ranks agree); NaN without a duration, inf when the coarse basis lacks one of them."""
     if duration is None:
         return math.nan
     f = fine.frequencies
@@ -521,10 +517,7 @@ def _phase(fine, coarse, cutoff: float, duration: float | None, excitation: Exci
     ic = np.flatnonzero((c < cutoff) & (c > 0))
     if ic.size < idx.size:
         return math.inf
-    drift = np.abs(c[ic[:idx.size]] - f[idx]) * float(duration)
-    if excitation is not None:
-        drift = drift * excitation.shares(f[idx])
-    return float(np.max(drift))
+    return float(np.max(np.abs(c[ic[:idx.size]] - f[idx])) * float(duration))
 
 
 def choose_modes_for_frequencies(solve: Callable, speeds, count: int, request: AutoModes,
@@ -577,11 +570,6 @@ def smooth_model(beam, point_masses=()) -> bool:
 
 #: the samples of a prescribed motion over the duration (peak speed, :class:`Excitation`)
 MOTION_SAMPLES = 2001
-
-
-def _is_prescribed(motion) -> bool:
-    """A prescribed hub motion (``motion(t)`` gives angle, speed, acceleration), not a free or pd hub."""
-    return not (hasattr(motion, "reference") or hasattr(motion, "initial_speed"))
 
 
 def _motion_samples(motion, duration: float) -> tuple[np.ndarray, np.ndarray]:
