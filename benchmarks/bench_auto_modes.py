@@ -5,7 +5,8 @@ run at the chosen size and of the run at the case's integer modes, their ratios,
 of the choice against the true history error max |v - v_ref| / max |v_ref| of a refined run (24 modes
 for the Kane beam, 20 otherwise). Run: ``python benchmarks/bench_auto_modes.py [--quick | --examples]``
 (``--quick``: only the Kane spin-up at 4 rad/s; ``--examples``: every simulation example, see
-:func:`examples`). Timings on a shared machine are noisy: compare ratios from one run.
+:func:`examples`; ``--cli``: the command a user runs, ``samtb simulate``, end to end, see :func:`cli`). Timings on
+a shared machine are noisy: compare ratios from one run.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import copy
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -64,8 +66,8 @@ def main(quick: bool) -> None:
     refs = {}
     for example, omega, ref_modes, extra in cases:
         given = {e: g for e, g, _ in EXAMPLE_CASES}[example]      # slew.toml is "auto" now
-        auto, choice_time, auto_time = run(example, "auto", omega, **extra)
-        fixed, _, fixed_time = run(example, given, omega)
+        auto, choice_time, auto_time, _ = run(example, "auto", omega, **extra)
+        fixed, _, fixed_time, _ = run(example, given, omega)
         if (example, omega) not in refs:
             refs[example, omega] = run(example, ref_modes, omega)[0].v_tip
         ref = refs[example, omega]
@@ -119,8 +121,57 @@ def examples() -> None:
               f"{auto_call / fixed_call:.2f} | {max(auto_run - unchecked, 0.0) / unchecked:.0%} |", flush=True)
 
 
+def _with_modes(text: str, modes) -> str:
+    """The case file ``text`` with its ``[model] modes`` line set to ``modes`` (added when it has none)."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip() == "[model]")
+    end = next((i for i in range(start + 1, len(lines)) if lines[i].lstrip().startswith("[")), len(lines))
+    value = f'modes = "{modes}"' if modes == "auto" else f"modes = {modes}"
+    for i in range(start + 1, end):
+        if lines[i].split("=")[0].strip() == "modes":
+            lines[i] = value
+            break
+    else:
+        lines.insert(start + 1, value)
+    out = "\n".join(lines) + "\n"
+    assert tomllib.loads(out)["model"]["modes"] == modes, modes
+    return out
+
+
+def cli() -> None:
+    """Per simulation example: the wall time of ``samtb simulate CASE -o CASE.csv --no-plot`` in a new process
+    (start-up, reading the case, the choice, the run, the after-run check, writing the CSV) with ``"auto"`` over
+    the same with the example's integer modes, fastest of REPEAT each, interleaved. The case files are the
+    examples with only ``[model] modes`` set, in a temporary directory beside their property tables."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    print("| example | auto: samtb simulate [s] | integer: samtb simulate [s] | auto / integer |")
+    print("|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for csv in EXAMPLES.glob("*.csv"):
+            shutil.copy(csv, tmp)
+        for example, given, _ in EXAMPLE_CASES:
+            paths = {}
+            for modes in ("auto", given):
+                paths[modes] = Path(tmp) / f"{Path(example).stem}_{modes}.toml"
+                paths[modes].write_text(_with_modes((EXAMPLES / example).read_text(), modes))
+            times = {m: [] for m in paths}
+            for _ in range(REPEAT):
+                for modes, path in paths.items():
+                    start = time.perf_counter()
+                    subprocess.run(["samtb", "simulate", str(path), "-o", str(path.with_suffix(".csv")), "--no-plot",
+                                    "-q"], check=True, capture_output=True)
+                    times[modes].append(time.perf_counter() - start)
+            auto, fixed = min(times["auto"]), min(times[given])
+            print(f"| {example} | {auto:.2f} | {fixed:.2f} | {auto / fixed:.2f} |", flush=True)
+
+
 if __name__ == "__main__":
-    if "--examples" in sys.argv[1:]:
+    if "--cli" in sys.argv[1:]:
+        cli()
+    elif "--examples" in sys.argv[1:]:
         examples()
     else:
         main("--quick" in sys.argv[1:])

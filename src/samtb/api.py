@@ -8,7 +8,8 @@ import pickle
 from collections import OrderedDict
 from dataclasses import dataclass, replace
 
-from samtb.analysis.convergence import ModeChoice, choose_run_modes, hub_samples, motion_time_scale, smooth_model
+from samtb.analysis.convergence import (ModeChoice, choose_run_modes, hub_samples, loads_vary_in_time,
+                                        motion_time_scale, smooth_model)
 from samtb.io.case import MISSING, Case, CaseError
 from samtb.model.motion import ConstantSpeed
 from samtb.solve.integrate import SimulationError, initial_hub_speed, simulate_model
@@ -119,11 +120,14 @@ _SAMPLES: "OrderedDict[str, tuple]" = OrderedDict()
 
 
 def _hub_only(case: Case, motion) -> bool:
-    """Whether the hub's motion is the case's only excitation: no ``[loads]`` and a start in equilibrium (not
-    ``start = "rest"`` at a nonzero initial speed); the a-priori phase bound weights the vibrating modes then
+    """Whether the run starts in equilibrium and nothing but the hub's motion and constant loads excites it: no
+    load with a time table, and not ``start = "rest"`` at a nonzero initial speed or under loads (the default
+    start with loads is their equilibrium); the a-priori phase bound weights the vibrating modes then
     (:func:`samtb.analysis.convergence.choose_run_modes`)."""
-    if case.loads is not None:
-        return False
+    loads = case.loads
+    if loads is not None and loads.active:
+        if loads_vary_in_time(loads) or case.start == "rest":
+            return False
     if isinstance(motion, ConstantSpeed) and not motion.steady_start and motion.omega != 0.0:
         return False
     return not (case.start == "rest" and initial_hub_speed(motion) != 0.0)
@@ -141,7 +145,8 @@ _CHOICE_CACHE_SIZE = 256
 def _choice_key(case: Case, samples, tau: float, duration: float, hub_only: bool) -> str | None:
     """A digest of the inputs of the choice; None when one cannot be pickled (then no caching)."""
     speed, excitation = samples
-    accel = None if excitation is None or not hub_only else excitation.accel.tobytes()
+    accel = None if excitation is None or not hub_only else (excitation.accel.tobytes(),
+                                                             excitation.angle.tobytes())
     return _digest((case.beam, case.hub, case.options, tuple(case.point_masses), case.loads,
                     float(speed), float(tau), accel, float(duration), case.auto_modes))
 

@@ -74,12 +74,60 @@ def test_step_rings_fully():
     assert vibration_share(t, np.zeros_like(t), 7.0) == 1.0      # no hub acceleration: no weighting
 
 
-def test_weighting_only_where_the_hub_is_the_only_excitation():
-    """Loads (the robot arm's gravity) or a pd hub: the phase bound is not weighted (docs/model.md §8.5)."""
-    def case(name):
+def test_weighting_only_where_the_run_starts_in_equilibrium():
+    """The phase bound is weighted where the hub's motion and constant loads are the only excitations of a run
+    that starts in equilibrium (docs/model.md §8.5): the Kane spin-up and the robot arm (gravity, its default
+    start in the static droop); not under gravity from the undeformed state (``start = "rest"``) or with a
+    load whose time table changes it."""
+    def case(name, **motion):
         data = load_example(name)
         data["model"]["modes"] = "auto"
-        return case_from_dict(data, base_dir=EXAMPLES)
+        data["motion"].update(motion)
+        return data
 
-    kane, arm = case("kane.toml"), case("robot_arm.toml")
-    assert api._hub_only(kane, kane.motion) and not api._hub_only(arm, arm.motion)
+    from dataclasses import replace
+
+    kane, arm, rest = (case_from_dict(d, base_dir=EXAMPLES) for d in
+                       (case("kane.toml"), case("robot_arm.toml"), case("robot_arm.toml", start="rest")))
+    table = replace(arm, loads=replace(arm.loads, gravity_table=((0.0, 1.0), (1.0, 0.5))))
+    for c, weighted in ((kane, True), (arm, True), (rest, False), (table, False)):
+        assert api._hub_only(c, c.motion) is weighted, c.name
+
+
+#: the hub speed [rad/s] of the turning-load closed forms
+SPEED = 1.27
+
+
+@pytest.mark.parametrize("ratio", [2.0, 3.0, 5.43, 10.0, 30.0])
+@pytest.mark.parametrize("duration", [10.0, 60.0])
+def test_turning_load_share_is_the_closed_form(ratio, duration):
+    """A load that turns with the hub (gravity in the floating frame): the mode's force c cos(Omega t) or
+    s sin(Omega t) at constant speed Omega from the equilibrium at t = 0. Closed forms of
+    eta'' + omega^2 eta = -b F from eta(0) = -b F(0)/omega^2, eta'(0) = 0: for cos the free vibration
+    (b/omega^2) Omega^2/|omega^2 - Omega^2| over the quasi-static peak of F - F(0), 2 b/omega^2; for sin (the
+    start's velocity misses the forced one) (b/omega^2) Omega omega/|omega^2 - Omega^2| over b/omega^2.
+    :meth:`Excitation.mode_shares` never below them and within 1.5 (the split's slow part is taken to second
+    order, L - L''/omega^2; what remains of the forced response, O(Omega^4/omega^4), comes on top of the free
+    vibration: measured 1.00-1.43, 2001 samples; 1.37 at omega = 2 Omega); the first-order split alone would
+    be 2 times the closed form for cos."""
+    from samtb.model.motion import ConstantSpeed
+
+    t = np.linspace(0.0, duration, 2001)
+    motion = ConstantSpeed(SPEED, 0.0)
+    hist = np.array([motion(x) for x in t])
+    ex = Excitation(t, hist[:, 2].copy(), motion, motion.acceleration_smoothness, hist[:, 0].copy())
+    omega = np.array([ratio * SPEED])
+    zero, one = np.zeros(1), np.ones(1)
+    w2 = omega[0] ** 2 - SPEED**2
+    cos_share = ex.mode_shares(omega, zero, one, zero)[0] / (SPEED**2 / abs(w2) / 2.0)
+    sin_share = ex.mode_shares(omega, zero, zero, one)[0] / (SPEED * omega[0] / abs(w2))
+    assert 1.0 - 1e-3 <= cos_share <= 1.5 and 1.0 - 1e-3 <= sin_share <= 1.5, (cos_share, sin_share)
+    # the bound of the turning load is never below the integrated share
+    assert ex.mode_shares(omega, zero, one, zero, exact=False)[0] >= ex.mode_shares(omega, zero, one, zero)[0]
+
+
+def test_turning_load_without_load_is_the_hub_share():
+    """Without load coefficients :meth:`Excitation.mode_shares` is the hub acceleration's :meth:`shares`."""
+    ex = spin_up(4001)
+    omegas = np.array([1.0, 3.3, 20.0])
+    assert np.array_equal(ex.mode_shares(omegas, np.ones(3), np.zeros(3), np.zeros(3)), ex.shares(omegas))

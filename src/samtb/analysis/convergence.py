@@ -34,16 +34,19 @@ The phase bound. A vibrating mode whose frequency changes by :math:`\delta\omega
 drifts in phase by :math:`\delta\omega_k T` over the duration :math:`T`; the tip error this causes is that phase
 times the mode's *vibration* amplitude, not times the peak response. Unweighted (:func:`_phase`), the bound is
 :math:`\max_k |\delta\omega_k| T` over the modes below the cutoff, as if each vibrated at the size of the peak.
-For a prescribed hub motion without loads that starts in equilibrium the hub acceleration
-:math:`F(t) = \ddot\theta(t)` is the only excitation, and the bound is weighted (:func:`_weighted_phase`):
-:math:`\max_k r_k w_k \min(2, |\delta\omega_k| T)` over every undamped mode, :math:`r_k` the mode's share of
-the quasi-static tip response (:func:`tip_participation`) and :math:`w_k` the free vibration the motion leaves
-in a single mode of that frequency over its quasi-static peak (:func:`vibration_share`, from the exact split of
-Duhamel's integral): small for a motion slow against the mode (Kane's 15 s spin-up on its 3.3 rad/s mode:
-:math:`w_1 \approx 0.016`), about 1 for an abrupt one; a mode fully out of phase errs by at most twice its
-amplitude. Anything else that excites vibration — loads (gravity), a feedback or free hub, a start out of
-equilibrium — gets the unweighted bound. The after-run check (:mod:`samtb.analysis.aposteriori`) measures the
-drift the run actually has.
+For a prescribed hub motion that starts in equilibrium, with no loads or only constant ones, the hub
+acceleration :math:`\ddot\theta(t)` and the loads turning with the hub angle (gravity, an inertial force: in the
+floating frame :math:`Q_0 + A\cos\theta + B\sin\theta`, :func:`modal_forcing`) are the only excitations, and the
+bound is weighted (:func:`_weighted_phase`): :math:`\max_k r_k w_k \min(2, |\delta\omega_k| T)` over every
+undamped mode, :math:`r_k` the mode's share of the quasi-static tip response (:func:`tip_participation`; with
+loads, of its peak over the motion) and :math:`w_k` the free vibration the excitation leaves in a single mode of
+that frequency over its quasi-static peak (:func:`vibration_share`, :meth:`Excitation.mode_shares`, from the
+exact split of Duhamel's integral): small for a motion slow against the mode (Kane's 15 s spin-up on its
+3.3 rad/s mode: :math:`w_1 \approx 0.016`; gravity on a blade turning at :math:`\Omega` in a mode at
+:math:`\omega`: about :math:`\Omega^2/\omega^2`), about 1 for an abrupt one; a mode fully out of phase errs by
+at most twice its amplitude. Anything else that excites vibration — a load with a time table, a feedback or
+free hub, a start out of equilibrium — gets the unweighted bound. The after-run check
+(:mod:`samtb.analysis.aposteriori`) measures the drift the run actually has.
 """
 
 from __future__ import annotations
@@ -89,38 +92,95 @@ class AutoModes:
 @dataclass(frozen=True, eq=False)
 class Excitation:
     """The hub acceleration ``accel`` [rad/s^2] of a prescribed ``motion`` at the evenly spaced times ``t`` [s]
-    (from 0): the only excitation of a case without loads that starts in equilibrium (module docstring, the phase
-    bound). :meth:`shares` resamples the motion where a frequency needs finer samples (:data:`FILON_MAX`), over
-    the span where the acceleration is nonzero (the free vibration does not change after the input ends), with
-    at most :data:`MAX_MOTION_SAMPLES` samples."""
+    (from 0), and its angle ``angle`` [rad]: the excitations of a run that starts in equilibrium (module
+    docstring, the phase bound) — the hub acceleration, and the constant loads (gravity, fixed forces), which
+    turn with the angle in the floating frame. :meth:`shares` and :meth:`mode_shares` resample the motion where
+    a frequency needs finer samples (:data:`FILON_MAX`), with at most :data:`MAX_MOTION_SAMPLES` samples: over
+    the span where the acceleration is nonzero for the hub acceleration alone (the free vibration does not
+    change after the input ends), over the whole duration with loads."""
 
     t: np.ndarray
     accel: np.ndarray
     motion: object = None
     #: the continuous derivatives of ``accel`` (the motion's ``acceleration_smoothness``; 0 unless it says)
     smoothness: int = 0
+    #: the hub angle at ``t`` (None: not sampled; :meth:`mode_shares` needs it when loads act)
+    angle: np.ndarray | None = None
     _resampled: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def _samples(self, omegas: np.ndarray, whole: bool = False):
+        """(t, accel, angle) resampled for the highest of ``omegas`` the most samples resolve (module docstring
+        of :class:`Excitation`); the given samples when they suffice or there is no motion to resample."""
+        t, accel, angle = self.t, self.accel, self.angle
+        if self.motion is None or not omegas.size or float(np.max(omegas)) * (t[1] - t[0]) <= FILON_MAX:
+            return t, accel, angle
+        nonzero = np.flatnonzero(accel != 0.0)
+        if whole:
+            end = float(t[-1])
+        else:
+            end = float(t[min(nonzero[-1] + 1, t.size - 1)]) if nonzero.size else float(t[-1])
+        # resample for the frequencies the most samples resolve; the others keep the bound
+        reach = omegas[omegas * end / (MAX_MOTION_SAMPLES - 1) <= FILON_MAX]
+        count = int(math.ceil(float(np.max(reach)) * end / FILON_MAX)) + 1 if reach.size else 0
+        if end > 0.0 and count > t.size * end / t[-1]:
+            if count not in self._resampled:
+                fine = np.linspace(0.0, end, count)
+                hist = np.array([self.motion(x) for x in fine], dtype=float).reshape(count, 3)
+                self._resampled[count] = (fine, hist[:, 2].copy(), hist[:, 0].copy())
+            return self._resampled[count]
+        return t, accel, angle
 
     def shares(self, omegas) -> np.ndarray:
         """:func:`vibration_share` of this excitation at ``omegas`` [rad/s]."""
         omegas = np.asarray(omegas, float)
-        t, accel = self.t, self.accel
-        if self.motion is not None and omegas.size and float(np.max(omegas)) * (t[1] - t[0]) > FILON_MAX:
-            nonzero = np.flatnonzero(accel != 0.0)
-            end = float(t[min(nonzero[-1] + 1, t.size - 1)]) if nonzero.size else float(t[-1])
-            # resample for the frequencies the most samples resolve; the others keep the bound
-            reach = omegas[omegas * end / (MAX_MOTION_SAMPLES - 1) <= FILON_MAX]
-            count = int(math.ceil(float(np.max(reach)) * end / FILON_MAX)) + 1 if reach.size else 0
-            if end > 0.0 and count > t.size * end / t[-1]:
-                if count not in self._resampled:
-                    fine = np.linspace(0.0, end, count)
-                    self._resampled[count] = (fine, np.array([self.motion(x)[2] for x in fine], dtype=float))
-                t, accel = self._resampled[count]
+        t, accel, _ = self._samples(omegas)
         return vibration_share(t, accel, omegas, smoothness=self.smoothness)
 
     def bound(self, omegas) -> np.ndarray:
         """The bound of :func:`vibration_share` alone (cheaper; no integration)."""
         return vibration_share(self.t, self.accel, omegas, exact=False, smoothness=self.smoothness)
+
+    def mode_shares(self, omegas, hub, load_cos, load_sin, exact: bool = True) -> np.ndarray:
+        r"""The free vibration of each mode over its quasi-static peak, for the modal force
+        :math:`F_k(t) = h_k\ddot	heta(t) + c_k\cos	heta(t) + s_k\sin	heta(t)` (``hub``, ``load_cos``,
+        ``load_sin``: the modes' coefficients, one per frequency in ``omegas``) from a start in equilibrium
+        under the loads: :math:`\max_t|a_k - e^{i\omega_k t}L_k(0)| / \max_t|F_k - L_k(0)|`, :math:`L_k(t) =
+        c_k\cos	heta + s_k\sin	heta` the load part (its value at the start is balanced by the initial state,
+        :func:`samtb.solve.integrate.starting_state`; the hub acceleration's is not) and :math:`a_k` the
+        amplitude of :func:`vibration_share`, linear in F. ``exact`` False: the bound alone, by the triangle
+        inequality over the three histories, each with the bound of :func:`vibration_share` (the load histories
+        without the start's term: they are as smooth as the hub acceleration, twice more, capped at 2).
+        Without loads (``load_cos`` = ``load_sin`` = 0) this is :meth:`shares` (:meth:`bound`)."""
+        omegas = np.asarray(omegas, float)
+        hub, load_cos, load_sin = (np.asarray(x, float) for x in (hub, load_cos, load_sin))
+        if not (np.any(load_cos) or np.any(load_sin)):
+            return self.shares(omegas) if exact else self.bound(omegas)
+        if self.angle is None:
+            raise ValueError("Excitation.mode_shares: loads need the hub angle samples (angle=None)")
+        t, accel, angle = self._samples(omegas, whole=True) if exact else (self.t, self.accel, self.angle)
+        cos, sin = np.cos(angle), np.sin(angle)
+        forcing = hub[:, None] * accel + load_cos[:, None] * cos + load_sin[:, None] * sin
+        start = load_cos * cos[0] + load_sin * sin[0]
+        peak = np.max(np.abs(forcing - start[:, None]), axis=1)
+        smooth_load = min(self.smoothness + 2, 2)
+        bound = (np.abs(hub) * _amplitude_bound(t, accel, omegas, self.smoothness)
+                 + np.abs(load_cos) * _amplitude_bound(t, cos, omegas, smooth_load, equilibrium=True)
+                 + np.abs(load_sin) * _amplitude_bound(t, sin, omegas, smooth_load, equilibrium=True))
+        out = np.ones(omegas.size)
+        good = peak > 0.0
+        out[good] = bound[good] / peak[good]
+        use = good & (omegas * (t[1] - t[0]) <= FILON_MAX) & (omegas > 0) & bool(exact)
+        if np.any(use):
+            w = omegas[use]
+            # the loads' slow part to second order, L - L''/omega^2: a load that turns with the hub forces its
+            # mode at the hub speed, and the first-order split would count a forced Omega^2/omega^2 as free
+            curv_cos, curv_sin = np.gradient(np.gradient(cos, t), t), np.gradient(np.gradient(sin, t), t)
+            curvature = load_cos[use, None] * curv_cos + load_sin[use, None] * curv_sin
+            a = (hub[use, None] * _free_amplitude(t, accel, w) + load_cos[use, None] * _free_amplitude(t, cos, w)
+                 + load_sin[use, None] * _free_amplitude(t, sin, w) - np.exp(1j * w[:, None] * t) * start[use, None]
+                 - curvature / w[:, None] ** 2)
+            out[use] = np.minimum(np.max(np.abs(a), axis=1) / peak[use], out[use])
+        return out
 
 
 #: Gauss-Legendre rule on [0, 1] for the Filon moments of :func:`vibration_share` (exact to round-off for
@@ -177,27 +237,44 @@ def vibration_share(t, accel, omega, exact: bool = True, smoothness: int = 0) ->
     if not peak > 0.0 or f.size < 3:
         return out if np.ndim(omega) else float(out[0])
     h = float(t[1] - t[0])
-    d1 = np.gradient(f, t)
     good = (w > 0) & np.isfinite(w)
-    wg = np.where(good, w, 1.0)
-    order = min(max(int(smoothness), 0), 2)
-    derivs = [f, d1, np.gradient(d1, t)][: order + 1]
-    bound = sum(abs(d[0]) / wg**j for j, d in enumerate(derivs[:-1]))
-    bound = (bound + (abs(derivs[-1][0]) + float(np.sum(np.abs(np.diff(derivs[-1]))))) / wg**order) / peak
-    out[good] = bound[good]
+    out[good] = _amplitude_bound(t, f, w[good], smoothness) / peak
     use = good & (w * h <= FILON_MAX) & bool(exact)
     if np.any(use):
-        we = w[use][:, None]
-        u = _GL_NODES
-        e = np.exp(-1j * (we * h) * u) * _GL_WEIGHTS                  # (n_omega, 48)
-        h00, h10 = e @ (2 * u**3 - 3 * u**2 + 1), e @ (u**3 - 2 * u**2 + u)
-        h01, h11 = e @ (-2 * u**3 + 3 * u**2), e @ (u**3 - u**2)
-        piece = (h * np.exp(-1j * we * t[:-1])
-                 * (f[:-1] * h00[:, None] + h * d1[:-1] * h10[:, None] + f[1:] * h01[:, None] + h * d1[1:] * h11[:, None]))
-        integral = np.concatenate([np.zeros((we.shape[0], 1)), np.cumsum(piece, axis=1)], axis=1)
-        a = np.abs(f - 1j * d1 / we + 1j * we * np.exp(1j * we * t) * integral)
-        out[use] = np.minimum(np.max(a, axis=1) / peak, bound[use])
+        a = np.abs(_free_amplitude(t, f, w[use]))
+        out[use] = np.minimum(np.max(a, axis=1) / peak, out[use])
     return out if np.ndim(omega) else float(out[0])
+
+
+def _amplitude_bound(t, f, omegas, smoothness: int, equilibrium: bool = False) -> np.ndarray:
+    r"""The bound of :math:`\max_t|a|` of :func:`vibration_share` (not divided by the peak) at ``omegas`` > 0,
+    :math:`\sum_{j<s}|F^{(j)}(0)|/\omega^j + (|F^{(s)}(0)| + \mathrm{TV}(F^{(s)}))/\omega^s`; ``equilibrium``:
+    from a start in equilibrium under :math:`F(0)`, whose term :math:`|F(0)|` then drops (for s >= 1)."""
+    order = min(max(int(smoothness), 0), 2)
+    d1 = np.gradient(f, t)
+    derivs = [f, d1, np.gradient(d1, t)][: order + 1]
+    w = np.asarray(omegas, float)
+    first = 1 if equilibrium and order >= 1 else 0
+    bound = sum(abs(d[0]) / w**j for j, d in enumerate(derivs[:-1]) if j >= first)
+    return bound + (abs(derivs[-1][0]) + float(np.sum(np.abs(np.diff(derivs[-1]))))) / w**order
+
+
+def _free_amplitude(t, f, omegas) -> np.ndarray:
+    r"""The complex amplitude :math:`a(t) = F - iF'/\omega + i\omega e^{i\omega t}\int_0^t F e^{-i\omega s}ds`
+    of :func:`vibration_share` at the samples ``t`` (shape (omegas, t)): Filon's integral on the cubic Hermite
+    interpolant of F and F' (F' by finite differences), exact moments by the 48-point Gauss rule; for
+    :math:`\omega h \le` :data:`FILON_MAX`."""
+    h = float(t[1] - t[0])
+    d1 = np.gradient(f, t)
+    we = np.asarray(omegas, float)[:, None]
+    u = _GL_NODES
+    e = np.exp(-1j * (we * h) * u) * _GL_WEIGHTS                  # (n_omega, 48)
+    h00, h10 = e @ (2 * u**3 - 3 * u**2 + 1), e @ (u**3 - 2 * u**2 + u)
+    h01, h11 = e @ (-2 * u**3 + 3 * u**2), e @ (u**3 - u**2)
+    piece = (h * np.exp(-1j * we * t[:-1])
+             * (f[:-1] * h00[:, None] + h * d1[:-1] * h10[:, None] + f[1:] * h01[:, None] + h * d1[1:] * h11[:, None]))
+    integral = np.concatenate([np.zeros((we.shape[0], 1)), np.cumsum(piece, axis=1)], axis=1)
+    return f - 1j * d1 / we + 1j * we * np.exp(1j * we * t) * integral
 
 
 @dataclass(frozen=True)
@@ -316,37 +393,93 @@ def _ladder(max_modes: int) -> list[int]:
 
 
 def _coupled(build: Callable, options, modes: int, speed: float):
-    """The coupled modes at ``speed``, the quasi-static tip response (:func:`static_tip`) and the tip
-    participation of the undamped modes (:func:`tip_participation`) of ``modes``."""
+    """The coupled modes at ``speed``, the quasi-static tip response (:func:`static_tip`) and the modal
+    forcing of the undamped modes (:func:`modal_forcing`) of ``modes``."""
     from samtb.analysis.coupled import coupled_modes, linearise
 
     model = build(replace(options, modes=modes))
     lin = linearise(model, speed)
-    return coupled_modes(lin), static_tip(model, lin), tip_participation(model, lin)
+    return coupled_modes(lin), static_tip(model, lin), modal_forcing(model, lin)
+
+
+@dataclass(frozen=True)
+class ModalForcing:
+    r"""The undamped modes about a linearisation and what forces them (:func:`modal_forcing`).
+
+    ``omega`` [rad/s] ascending; per mode (mass-normalised :math:`\phi_k`): ``tip`` :math:`J_y\phi_k`,
+    ``hub`` :math:`\phi_k^T f` with :math:`f = -\mathcal M_{q\theta}` (per unit hub acceleration), and the
+    constant loads turning with the hub angle, :math:`Q(\theta) = Q_0 + A\cos\theta + B\sin\theta` at the
+    reference state: ``load_cos`` :math:`\phi_k^T A`, ``load_sin`` :math:`\phi_k^T B` (zero without loads);
+    ``tip_ref`` [m] the tip deflection of the reference state (its loads taken at :math:`\theta = 0`).
+    """
+
+    omega: np.ndarray
+    tip: np.ndarray
+    hub: np.ndarray
+    load_cos: np.ndarray
+    load_sin: np.ndarray
+    tip_ref: float = 0.0
+
+    @property
+    def participation(self) -> np.ndarray:
+        """:math:`p_k` [m s^2/rad] of :func:`tip_participation`."""
+        return self.tip * self.hub / self.omega**2
+
+    @property
+    def loaded(self) -> bool:
+        return bool(np.any(self.load_cos) or np.any(self.load_sin))
+
+
+def modal_forcing(model, lin) -> ModalForcing:
+    r"""The undamped modes about the linearisation ``lin`` and their forcing (:class:`ModalForcing`).
+
+    :math:`K\phi_k = \omega_k^2 M\phi_k` (``lin.stiffness`` symmetrised, the flexible mass block at the reference
+    state; gyroscopic coupling left out). The loads (gravity, a tip force or moment, a distributed force,
+    without time tables) at the reference q are exactly :math:`Q_0 + A\cos\theta + B\sin\theta`: gravity and
+    an inertial force turn in the floating frame, the others do not; A and B from :meth:`Model.load_forces` at
+    :math:`\theta = 0, \pi/2, \pi`. A model with load tables gets A = B = 0 here: its time-varying loads are
+    not described (the caller does not weight its phase bound). Empty when the eigenproblem fails.
+    """
+    from scipy.linalg import eigh
+
+    k = 0.5 * (lin.stiffness + lin.stiffness.T)
+    empty = np.zeros(0)
+    try:
+        lam, phi = eigh(k, lin.mass)
+    except (np.linalg.LinAlgError, ValueError):
+        return ModalForcing(empty, empty, empty, empty, empty)
+    keep = lam > 0.0
+    lam, phi = lam[keep], phi[:, keep]
+    tip = model.tip_jacobian(lin.q_ref)[1] @ phi
+    hub = phi.T @ -_hub_coupling(model, lin)
+    zero = np.zeros(lam.size)
+    loads = model.loads
+    if not loads.active or loads_vary_in_time(loads):
+        return ModalForcing(np.sqrt(lam), tip, hub, zero, zero)
+    q = lin.q_ref
+    at = [model.load_forces(q, angle, 0.0)[1:] for angle in (0.0, 0.5 * math.pi, math.pi)]
+    constant = 0.5 * (at[0] + at[2])
+    tip_ref = float(model.kinematics(q, np.zeros_like(q)).y[-1])
+    return ModalForcing(np.sqrt(lam), tip, hub, phi.T @ (0.5 * (at[0] - at[2])), phi.T @ (at[1] - constant), tip_ref)
+
+
+def loads_vary_in_time(loads) -> bool:
+    """Whether a load has a time table (its factor changes in time: not a constant load)."""
+    from samtb.model.loads import TABLE_NAMES
+
+    return any(getattr(loads, name + "_table") is not None for name in TABLE_NAMES)
 
 
 def tip_participation(model, lin) -> tuple[np.ndarray, np.ndarray]:
     r"""The undamped modes' frequencies :math:`\omega_k` [rad/s] (ascending, positive) and quasi-static tip
     deflections per unit hub acceleration :math:`p_k` [m s^2/rad] about the linearisation ``lin``.
 
-    :math:`K\phi_k = \omega_k^2 M\phi_k` (``lin.stiffness``, the flexible mass block at the reference state;
-    mass-normalised, gyroscopic coupling left out), :math:`p_k = (J_y\phi_k)(\phi_k^T f)/\omega_k^2` with
+    :math:`p_k = (J_y\phi_k)(\phi_k^T f)/\omega_k^2` with the modes of :func:`modal_forcing` and
     :math:`f = -\mathcal M_{q\theta}` as in :func:`static_tip`: the modal expansion of the quasi-static tip
     response, :math:`\sum_k p_k = J_y K^{-1} f`. Empty when the eigenproblem fails.
     """
-    from scipy.linalg import eigh
-
-    mass, _ = model.mass_and_bias(lin.q_ref, np.zeros_like(lin.q_ref), lin.speed)
-    mass = np.asarray(mass)
-    k = 0.5 * (lin.stiffness + lin.stiffness.T)
-    try:
-        lam, phi = eigh(k, mass[1:, 1:])
-    except (np.linalg.LinAlgError, ValueError):
-        return np.zeros(0), np.zeros(0)
-    keep = lam > 0.0
-    lam, phi = lam[keep], phi[:, keep]
-    tip = model.tip_jacobian(lin.q_ref)[1] @ phi
-    return np.sqrt(lam), tip * (phi.T @ -mass[1:, 0]) / lam
+    m = modal_forcing(model, lin)
+    return m.omega, m.participation
 
 
 def static_tip(model, lin) -> float:
@@ -360,13 +493,20 @@ def static_tip(model, lin) -> float:
     equals the history error of the FGM wedge spin-up at 4 and 5 modes, 3.4e-4 and 9.6e-5). NaN when
     :math:`K` is singular (a free hinge at rest).
     """
-    mass, _ = model.mass_and_bias(lin.q_ref, np.zeros_like(lin.q_ref), lin.speed)
     try:
-        x = np.linalg.solve(lin.stiffness, -np.asarray(mass)[1:, 0])
+        x = np.linalg.solve(lin.stiffness, -_hub_coupling(model, lin))
     except np.linalg.LinAlgError:
         return math.nan
     value = float(model.tip_jacobian(lin.q_ref)[1] @ x)
     return value if math.isfinite(value) else math.nan
+
+
+def _hub_coupling(model, lin) -> np.ndarray:
+    """:math:`\mathcal M_{q\theta}(q_{ref})` of the linearisation (computed when it does not carry it)."""
+    if lin.hub_coupling is not None:
+        return lin.hub_coupling
+    mass, _ = model.mass_and_bias(lin.q_ref, np.zeros_like(lin.q_ref), lin.speed)
+    return np.asarray(mass)[1:, 0]
 
 
 def _static_change(fine: float, coarse: float) -> float:
@@ -459,32 +599,46 @@ def choose_modes(build: Callable, options, speed: float, tau: float, request: Au
                       time.perf_counter() - start, static_err, static, phase, vibration)
 
 
-def _weighted_phase(fine, coarse, static: float, duration: float | None, excitation: Excitation,
-                    accuracy: float) -> tuple[float, float]:
-    """The phase bound of a hub-driven run (module docstring): max_k r_k w_k min(2, |omega_k(fine) -
-    omega_k(coarse)| T) over every undamped mode of the finer size (:func:`tip_participation`), r_k =
-    min(1, |p_k / static|) the mode's share of the quasi-static tip response, w_k its :func:`vibration_share`
-    (its bound first; the integrated share only for the modes whose bound exceeds ``accuracy`` / 10, or whose
-    vibration r_k w_k reaches ``accuracy``); a mode the coarse basis lacks counts as fully out of phase (2).
-    Returns (the bound, the highest frequency [rad/s] whose vibration r_k w_k reaches ``accuracy``, 0 if none:
-    :attr:`ModeChoice.vibration_frequency`); NaN without a duration."""
+def _weighted_phase(fine: ModalForcing, coarse: ModalForcing, static: float, duration: float | None,
+                    excitation: Excitation, accuracy: float) -> tuple[float, float]:
+    """The phase bound of a run that starts in equilibrium (module docstring): max_k r_k w_k min(2,
+    |omega_k(fine) - omega_k(coarse)| T) over every undamped mode of the finer size, r_k = min(1, P_k / P) the
+    mode's quasi-static tip peak P_k over that of the response P, w_k its free vibration over its quasi-static
+    peak (:meth:`Excitation.mode_shares`; its bound first, the integrated share only for the modes whose bound
+    exceeds ``accuracy`` / 10, or whose vibration r_k w_k reaches ``accuracy``); a mode the coarse basis lacks
+    counts as fully out of phase (2). Driven by the hub acceleration alone, P_k = |p_k| max|theta_ddot| and
+    P = |static| max|theta_ddot| (:func:`tip_participation`, :func:`static_tip`); with constant loads P_k and P
+    are the peaks over the motion of the modal and summed quasi-static tip deflections, the latter from the
+    reference state's. Returns (the bound, the highest frequency [rad/s] whose vibration r_k w_k reaches
+    ``accuracy``, 0 if none: :attr:`ModeChoice.vibration_frequency`); NaN without a duration."""
     if duration is None:
         return math.nan, math.nan
-    omega, part = fine
+    omega = fine.omega
     if not omega.size:
         return math.inf, math.nan
-    coarse_omega = coarse[0]
+    coarse_omega = coarse.omega
     drift = np.full(omega.size, 2.0)
     m = min(omega.size, coarse_omega.size)
     drift[:m] = np.minimum(2.0, np.abs(coarse_omega[:m] - omega[:m]) * float(duration))
-    if math.isfinite(static) and static != 0.0:
-        share = np.minimum(1.0, np.abs(part / static))
+    if fine.loaded:
+        cos, sin = np.cos(excitation.angle), np.sin(excitation.angle)
+        forcing = (fine.hub[:, None] * excitation.accel + fine.load_cos[:, None] * (cos - cos[0])
+                   + fine.load_sin[:, None] * (sin - sin[0]))
+        modal = (fine.tip / omega**2)[:, None] * forcing
+        # the quasi-static tip about the reference state (loads at theta = 0)
+        response = fine.tip_ref + np.sum(modal + (fine.tip / omega**2 * (fine.load_cos * (cos[0] - 1.0)
+                                                                        + fine.load_sin * sin[0]))[:, None], axis=0)
+        peak = float(np.max(np.abs(response)))
+        share = np.minimum(1.0, np.max(np.abs(modal), axis=1) / peak) if peak > 0.0 else np.ones(omega.size)
+    elif math.isfinite(static) and static != 0.0:
+        share = np.minimum(1.0, np.abs(fine.participation / static))
     else:
         share = np.ones(omega.size)
-    weight = share * excitation.bound(omega)
+    weight = share * excitation.mode_shares(omega, fine.hub, fine.load_cos, fine.load_sin, exact=False)
     sharpen = (weight * drift > 0.1 * accuracy) | (weight >= accuracy)
     if np.any(sharpen):
-        weight[sharpen] = share[sharpen] * excitation.shares(omega[sharpen])
+        weight[sharpen] = share[sharpen] * excitation.mode_shares(
+            omega[sharpen], fine.hub[sharpen], fine.load_cos[sharpen], fine.load_sin[sharpen])
     vibrating = omega[weight >= accuracy]
     return float(np.max(weight * drift)), float(np.max(vibrating)) if vibrating.size else 0.0
 
@@ -599,7 +753,8 @@ def hub_samples(motion, duration: float) -> tuple[float, Excitation | None]:
         return abs(float(motion.initial_speed)), None
     t, hist = _motion_samples(motion, duration)
     return (float(np.max(np.abs(hist[:, 1]))),
-            Excitation(t, hist[:, 2].copy(), motion, int(getattr(motion, "acceleration_smoothness", 0))))
+            Excitation(t, hist[:, 2].copy(), motion, int(getattr(motion, "acceleration_smoothness", 0)),
+                       hist[:, 0].copy()))
 
 
 def converged_value(evaluate: Callable, request: AutoModes, smallest: int = 1) -> tuple[int, float]:

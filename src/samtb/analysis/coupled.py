@@ -38,7 +38,9 @@ class Linearisation:
     split the kinetic energy of a relative velocity into
     :math:`\int\rho A\dot x_f^2`, :math:`\int\rho A\dot y_f^2` (floating-frame
     components) and :math:`\int\rho I\dot\psi^2`; they sum to ``mass``.
-    ``residual`` is :math:`h_q(q_{ref}, 0, \Omega)` (zero at the steady state).
+    ``residual`` is :math:`h_q(q_{ref}, 0, \Omega)` (zero at the steady state). ``hub_coupling`` is
+    :math:`\mathcal M_{q\theta}(q_{ref})`, the flexible rows' coupling to the hub acceleration (the generalised
+    force of a unit :math:`\ddot\theta` is its negative).
     ``damping`` is the damping matrix :math:`C = \partial^2R/\partial\dot q^2 = \eta K_0 + c\,gg^T`
     (``Model.damping``: ``K_0`` the material stiffness, :math:`c` a hinge damper, docs/model.md §3.10; the strains are linear in the coordinates, so
     it is the same about any reference; docs/model.md §3.7), zero without damping: the eigenproblem
@@ -56,6 +58,7 @@ class Linearisation:
     rotary_mass: np.ndarray
     residual: np.ndarray
     damping: np.ndarray | None = None
+    hub_coupling: np.ndarray | None = None
 
     @property
     def damped(self) -> bool:
