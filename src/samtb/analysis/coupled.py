@@ -133,7 +133,8 @@ def linearise(model: Model, speed: float, q_ref=None, reference: str = "steady",
                          gyroscopic=g, axial_mass=ax, transverse_mass=tr,
                          rotary_mass=rot, residual=r,
                          damping=(np.array(model.damping, dtype=float) if model.damped
-                                  else np.zeros_like(model.stiffness)))
+                                  else np.zeros_like(model.stiffness)),
+                         hub_coupling=np.array(mass[1:, 0], dtype=float))
 
 
 def _add_point_mass_parts(model: Model, q: np.ndarray, speed: float, g, ax, tr, rot) -> None:
