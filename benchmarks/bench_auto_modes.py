@@ -29,6 +29,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 def run(example: str, modes, omega=None, check=True, **model):
     data = copy.deepcopy(read_toml(EXAMPLES / example))
     data["model"]["modes"] = modes
+    if modes != "auto":
+        data["model"].pop("accuracy", None)    # an example's accuracy is its automatic choice's
     data["model"].update(model)
     if modes == "auto":
         data["model"]["check"] = check
@@ -127,10 +129,11 @@ def _with_modes(text: str, modes) -> str:
     start = next(i for i, line in enumerate(lines) if line.strip() == "[model]")
     end = next((i for i in range(start + 1, len(lines)) if lines[i].lstrip().startswith("[")), len(lines))
     value = f'modes = "{modes}"' if modes == "auto" else f"modes = {modes}"
-    for i in range(start + 1, end):
-        if lines[i].split("=")[0].strip() == "modes":
-            lines[i] = value
-            break
+    keys = [lines[i].split("=")[0].strip() for i in range(start + 1, end)]
+    if modes != "auto" and "accuracy" in keys:      # an example's accuracy is its automatic choice's
+        lines[start + 1 + keys.index("accuracy")] = ""
+    if "modes" in keys:
+        lines[start + 1 + keys.index("modes")] = value
     else:
         lines.insert(start + 1, value)
     out = "\n".join(lines) + "\n"

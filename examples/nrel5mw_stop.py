@@ -73,6 +73,7 @@ DAMPING = {"ratio": 0.00477465, "mode": 1}
 def run(modes: int):
     data = samtb.io.case.read_toml(CASE)
     data["model"]["modes"] = modes
+    data["model"].pop("accuracy", None)      # the case's accuracy is its automatic choice's; this is an integer
     data["damping"] = dict(DAMPING)
     data["simulation"]["duration"] = DURATION
     case = samtb.case_from_dict(data, name="nrel5mw_stop", base_dir=CASE.parent)

@@ -12,10 +12,11 @@ tests/analysis/test_convergence_auto.py and tests/analysis/test_convergence_hone
 The measured errors against refined runs (history error max|v_N - v_ref| / max|v_ref|, v_ref 20 or 24 modes;
 relative frequency error against 40 modes; benchmarks/bench_auto_modes.py --examples) are in the examples'
 comments. Documented exceptions (:data:`EXCEPTIONS`) keep an integer the a-priori check cannot certify, each
-with its reason. Not covered here: the Python examples (examples/lqr_slew.py sets its design model's 3 modes
-itself; examples/nrel5mw_stop.py checks its 12 modes against 16 itself) and the study
-examples/study_small.toml (a demonstration of the sweep machinery at 3 modes and rtol 1e-4, not a converged
-study: see its comment).
+with its reason. The examples on ``"auto"`` (examples/slew.toml; examples/nrel5mw_blade.toml at its stated
+accuracy 1e-3) must reach their accuracy (:func:`test_auto_examples_reach_their_accuracy`). Not covered here:
+the Python examples (examples/lqr_slew.py sets its design model's 3 modes itself; examples/nrel5mw_stop.py
+checks its 12 modes against 16 itself) and the study examples/study_small.toml (a demonstration of the sweep
+machinery at 3 modes and rtol 1e-4, not a converged study: see its comment).
 """
 
 from __future__ import annotations
@@ -50,24 +51,23 @@ EXCEPTIONS = {
                     "(3.3e-3) assumes a vibration as large as the peak (a PD hub's acceleration is an outcome, so "
                     "the bound is not weighted by the motion's spectrum), while the PD loop leaves a small one; "
                     "docs/control.md quotes its 3-mode residuals",
-    "nrel5mw_blade.toml": "a piecewise-linear property table converges algebraically: 1e-4 is not reached within "
-                          "max_modes = 24 (auto warns), and 12 modes are 2.0e-3 (first edgewise frequency) and "
-                          "3.3e-3 (tip history) off the refined runs; 12 is the tabulated blade's engineering size",
 }
 
 
-def integer_examples() -> list[Path]:
+def example_cases(integer: bool = True) -> list[Path]:
+    """The example case files (not studies) whose ``[model] modes`` is an integer (``integer``) or ``"auto"``."""
     out = []
     for path in sorted(EXAMPLES.glob("*.toml")):
         data = read_toml(path)
         if "sweep" in data or "base" in data:
             continue
-        if isinstance(data.get("model", {}).get("modes", "auto"), int):
+        if isinstance(data.get("model", {}).get("modes", "auto"), int) is integer:
             out.append(path)
     return out
 
 
-INTEGER = integer_examples()
+INTEGER = example_cases()
+AUTO = example_cases(integer=False)
 
 
 def estimate(monkeypatch, path: Path, analysis=None):
@@ -101,7 +101,7 @@ def test_every_frequency_example_names_its_analyses():
         assert checks(path), path.name
 
 
-def test_exceptions_are_integer_examples():
+def test_exceptions_are_example_cases():
     assert set(EXCEPTIONS) <= {p.name for p in INTEGER}
 
 
@@ -122,3 +122,25 @@ def test_integer_modes_are_converged(path, analysis, monkeypatch):
         pytest.skip(f"documented exception: {EXCEPTIONS[path.name]}")
     assert choice.reached and choice.modes == n, (path.name, analysis, n, choice.history)
     assert error <= ACCURACY, (path.name, analysis, error)
+
+
+AUTO_PAIRS = [(p, a) for p in AUTO for a in checks(p)]
+
+
+@pytest.mark.parametrize("path, analysis", AUTO_PAIRS,
+                         ids=[f"{p.stem}-{'simulate' if a is None else a[0]}" for p, a in AUTO_PAIRS])
+def test_auto_examples_reach_their_accuracy(path, analysis):
+    """An example on ``modes = "auto"`` reaches its ``[model] accuracy`` (the default 1e-4, or the one it states
+    with its reason: examples/nrel5mw_blade.toml 1e-3, an algebraically converging property table) within
+    ``max_modes``: no warning, the estimate within the accuracy (the estimates are checked against refined runs
+    in the examples' comments and tests/analysis/test_convergence_honesty.py)."""
+    case = case_from_dict(read_toml(path), name=path.stem, base_dir=path.parent)
+    if analysis is None:
+        choice = api.case_modes(case).choice
+        error = choice.response_error
+    else:
+        model, count = analysis
+        choice = case_frequencies(case, model=model, count=count).modes_choice
+        error = choice.estimated_error
+    assert choice.reached and choice.warning() is None, (path.name, analysis, choice.history)
+    assert error <= case.auto_modes.accuracy, (path.name, analysis, error)

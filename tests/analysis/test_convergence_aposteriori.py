@@ -158,6 +158,7 @@ def test_estimate_is_honest_on_a_tabulated_blade():
     (measured 5.25e-3 vs 5.96e-3, 0.88; 12 modes against 16: 5.5e-3 vs 3.3e-3, 1.66)."""
     data = copy.deepcopy(load_example("nrel5mw_blade.toml"))
     data["model"]["modes"] = 8
+    del data["model"]["accuracy"]            # an integer size: no accuracy
     case = case_from_dict(data, base_dir=EXAMPLES)
     run = api.simulate(case)
     data["model"]["modes"] = 24
