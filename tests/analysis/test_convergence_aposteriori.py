@@ -167,3 +167,17 @@ def test_estimate_is_honest_on_a_tabulated_blade():
                            smooth=smooth_model(case.beam, case.point_masses))
     assert check.check_size == 10
     _honest(check, true)
+
+
+def test_estimate_is_honest_at_speed():
+    """Kane's beam spun up to 20 rad/s (examples/kane.toml, [motion] omega = 20), 6 modes checked against 8, at
+    the default rtol (its error, 7.6e-3, lies far above the time integration's), against 20 modes: the error is
+    the phase drift of the in-plane first mode (6.3 rad/s at full speed) over the 15 s at speed. Measured
+    0.16 of the true error (1.24e-3 vs 7.61e-3) with the tangent frozen at the peak's state and the samples
+    set by the lowest frequency there (100 samples: the trapezoidal rule detuned from the ringing); with the
+    tangent linear in theta_dot^2 between the slowest and fastest states and the phase-error sampling
+    (aposteriori._tangent_history, _sample_count): 6.73e-3, 0.88."""
+    check, true = _estimate_and_true("kane.toml", 6, 20, 1e-6, motion={"omega": 20.0})
+    print(f"estimate {check.error:.3g}, true {true:.3g}, ratio {check.error / true:.2f}, {check.samples} samples")
+    assert check.check_size == 8
+    _honest(check, true)

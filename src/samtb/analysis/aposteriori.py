@@ -22,19 +22,22 @@ correction :math:`\delta` that, to first order, obeys the linearised N'-equation
     M'\ddot\delta + D'\dot\delta + K_T(t)\,\delta = -r(t), \qquad
     \Delta v_{tip} = J_y\,\delta,
 
-:math:`K_T(t) = T_0 + \dot\theta(t)^2 C` the tangent stiffness of the N'-model
+:math:`K_T(t)` the tangent stiffness of the N'-model
 (:func:`samtb.solve.statics.relative_rest_tangent`; with loads :func:`~samtb.solve.statics.loaded_rest_tangent`):
-the elastic (and load) stiffness plus the centrifugal one, exactly quadratic in the hub speed at a given q,
-both taken at the state of the peak :math:`|v_{tip}|`; :math:`M'` the N'-mass at each sample, :math:`D'` its
-damping. It is integrated on the samples by the trapezoidal rule (Newmark, :func:`_perturbation`) from the
+the elastic (and load) stiffness plus the centrifugal one, taken exactly at the run's states of its slowest and
+its fastest output and linear in :math:`\dot\theta(t)^2` between them (:func:`_tangent_history`: the steady
+stretch changes the elastic part in proportion to :math:`\dot\theta^2` too); :math:`M'` the N'-mass at each
+sample, :math:`D'` its damping. It is integrated on the samples by the trapezoidal rule (Newmark, :func:`_perturbation`) from the
 quasi-static start :math:`\delta(0) = -K_T^{-1}r(0)`: the modes far above the sampling answer
 quasi-statically (the mode-acceleration limit, the share of the truncated modes), the vibrating modes the
 samples resolve answer dynamically, so the resonant growth a vibrating mode's frequency error forces — a
 phase drift that a purely quasi-static correction misses (measured on examples/robot_arm.toml: 150 times
-too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_v h \le` :data:`RESOLUTION` with
+too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_v h \le` :data:`RESOLUTION` and the trapezoidal rule's phase
+error on :math:`\omega_v` over the run at most :data:`PHASE` (:func:`_sample_count`: a ringing mode's error is a
+phase drift that grows with the time it rings, and a detuned correction misses its resonant growth), with
 :math:`\omega_v` the highest frequency whose free vibration matters (the choice's
 :attr:`~samtb.analysis.convergence.ModeChoice.vibration_frequency`, when it knows it) or else the lowest frequency
-of the N'-model at the peak, between :data:`SAMPLES` and :data:`MAX_SAMPLES`, plus the time of the peak. The
+of the N'-model at the fastest output, between :data:`SAMPLES` and :data:`MAX_SAMPLES`, plus the time of the peak. The
 estimate is
 
 .. math::
@@ -43,7 +46,8 @@ estimate is
 
 with the tail rule of the a-priori estimate (:func:`samtb.analysis.convergence.tail_factor`). The hub is held
 at the run's motion (a free hub's response to the correction is not included) and the gyroscopic coupling of
-the correction is left out.
+the correction is left out (adding :math:`\dot\theta(t)G_1` to :math:`D'` moved the Kane 20 rad/s estimate by
+0.5 %: in the plane it couples bending only to the far higher axial modes).
 
 After a run of the compiled engine the residual is evaluated by its compiled twin
 :func:`samtb.solve.kernels.embedded_residuals` and the correction integrated by :func:`samtb.solve.kernels.newmark`
@@ -68,6 +72,10 @@ SAMPLES = 60
 MAX_SAMPLES = 1000
 #: the sampling resolves the lowest vibration: omega_1 h <= RESOLUTION (h the sample spacing)
 RESOLUTION = 1.0
+#: the most phase [rad] the trapezoidal rule may lose on the vibration over the run (:func:`_sample_count`): the
+#: resonant growth it keeps is about sin(PHASE/2)/(PHASE/2) = 0.96 of the exact one (measured: 2 rad took 0.7 of
+#: the samples and left the slew's 5-mode estimate at 0.03 of the true error, not 0.08)
+PHASE = 1.0
 #: Newmark's gamma of the correction's integration (1/2: the trapezoidal rule, no numerical damping)
 NEWMARK_GAMMA = 0.5
 
@@ -255,6 +263,43 @@ def _compiled_ready(result, samples: int) -> bool:
         return False
 
 
+def _sample_count(omega: float, span: float) -> int:
+    r"""The samples of a check over ``span`` [s] whose correction rings at ``omega`` [rad/s].
+
+    Evenly spaced at :math:`h = T/(S-1)`: :math:`\omega h \le` :data:`RESOLUTION`, and the trapezoidal rule's
+    phase error over the span, :math:`\omega T(\omega h)^2/12` (its relative frequency error
+    :math:`(\omega h)^2/12`; Hughes 1987 §9.3), at most :data:`PHASE`, so
+    :math:`S - 1 \ge \max\bigl(\omega T/R,\ \sqrt{(\omega T)^3/(12\,\Phi)}\bigr)`: a ringing mode's error
+    is a phase drift that grows with the time it rings, and a correction detuned by more than that misses the
+    resonant growth (measured: Kane's beam spun up to 20 rad/s at 100 samples, 0.16 of the true error).
+    At least :data:`SAMPLES`, at most :data:`MAX_SAMPLES` (and the output times, :func:`sample_indices`).
+    """
+    turns = span * omega
+    need = max(turns / RESOLUTION, math.sqrt(turns ** 3 / (12.0 * PHASE)))
+    return min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(need)) + 1))
+
+
+def _tangent_history(ends, w) -> np.ndarray:
+    r"""The tangent :math:`K_T` (S, n', n') at the samples' hub speeds ``w``, linear in :math:`\dot\theta^2`:
+
+    .. math::
+
+        K_T(t) = K_a + \frac{\dot\theta(t)^2 - \dot\theta_a^2}{\dot\theta_b^2 - \dot\theta_a^2}(K_b - K_a),
+
+    ``ends`` = ((:math:`\dot\theta_a^2`, :math:`K_a`), (:math:`\dot\theta_b^2`, :math:`K_b`)) the exact
+    tangents at the run's states of its slowest and its fastest output: both the centrifugal stiffness and the
+    steady stretch's change of the elastic one are (to first order) proportional to :math:`\dot\theta^2`, and a
+    tangent frozen at one state misses the second — at 50 rad/s 1e-4 of :math:`K_T`, but the in-plane first
+    mode's :math:`\omega^2` is a small difference of large terms there, and the frozen tangent's correction was
+    0.24 of the true error where this one is 0.79. One pair (a run at one speed): that tangent at every sample.
+    """
+    if len(ends) == 1:
+        return np.broadcast_to(ends[0][1], (np.size(w),) + ends[0][1].shape)
+    (wa, ka), (wb, kb) = ends
+    s = (np.asarray(w, float) ** 2 - wa) / (wb - wa)
+    return ka[None] + s[:, None, None] * (kb - ka)[None]
+
+
 def _lowest_frequency(mass, stiffness) -> float:
     """The lowest positive frequency [rad/s] of ``mass``, ``stiffness`` (undamped, without the gyroscopic
     coupling: it sets the sampling only); 0 if none."""
@@ -312,23 +357,31 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     i_peak = int(np.argmax(np.abs(v)))
     ref = np.zeros(big.n)
     ref[idx] = np.asarray(result.q[i_peak], float)
-    # the tangent K_T(t) = T_0 + theta_dot(t)^2 C: the elastic (and load) stiffness T_0 plus the centrifugal
-    # one, exactly quadratic in the hub speed at a given q; both taken once, at the state of the peak |v_tip|
-    # (the deflection changes them only at second order)
-    th_peak, t_peak, w_peak = float(result.theta[i_peak]), float(result.t[i_peak]), float(result.theta_dot[i_peak])
-    elastic = relative_rest_tangent(big, ref, 0.0)[1]
-    centrifugal = relative_rest_tangent(big, ref, 1.0)[1] - elastic
-    t0 = loaded_rest_tangent(big, ref, 0.0, th_peak, t_peak)[1] if loaded else elastic
-    # the samples resolve what vibrates (omega h <= RESOLUTION): the choice's vibration frequency, else the lowest
-    # frequency of the N'-model at the peak; at least SAMPLES, at most MAX_SAMPLES and the output times
+    speed = np.asarray(result.theta_dot, float)
+
+    def tangent(i):
+        """The N'-tangent at the run's (embedded) state of output ``i``, at its hub speed (and load angle)."""
+        state = np.zeros(big.n)
+        state[idx] = np.asarray(result.q[i], float)
+        if loaded:
+            return loaded_rest_tangent(big, state, float(speed[i]), float(result.theta[i]), float(result.t[i]))[1]
+        return relative_rest_tangent(big, state, float(speed[i]))[1]
+
+    # K_T(theta_dot) at the states of the slowest and the fastest output, linear in theta_dot^2 between them
+    # (_tangent_history): at speed the steady stretch changes the tangent as much as the centrifugal term does
+    i_slow, i_fast = int(np.argmin(np.abs(speed))), int(np.argmax(np.abs(speed)))
+    at = (i_peak,) if speed[i_slow] ** 2 == speed[i_fast] ** 2 else (i_slow, i_fast)
+    ends = tuple((float(speed[i]) ** 2, tangent(i)) for i in at)
+    # the samples resolve what vibrates: the choice's vibration frequency, else the lowest frequency of the
+    # N'-model at the fastest output (the centrifugal stiffening raises it), RESOLUTION and PHASE (_sample_count)
     if vibration is not None and math.isfinite(vibration):
         omega = float(vibration)
     else:
-        omega = _lowest_frequency(big.mass_and_bias(ref, np.zeros_like(ref), w_peak)[0][1:, 1:],
-                                  t0 + w_peak * w_peak * centrifugal)
-    span = float(result.t[-1] - result.t[0])
-    count = min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(span * omega / RESOLUTION)) + 1))
-    k = sample_indices(v, count)
+        state = np.zeros(big.n)
+        state[idx] = np.asarray(result.q[i_fast], float)
+        omega = _lowest_frequency(big.mass_and_bias(state, np.zeros_like(state), float(speed[i_fast]))[0][1:, 1:],
+                                  ends[-1][1])
+    k = sample_indices(v, _sample_count(omega, float(result.t[-1] - result.t[0])))
     q, qd = np.asarray(result.q, float)[k], np.asarray(result.q_dot, float)[k]
     theta = np.asarray(result.theta, float)[k]
     w, wd, t = (np.asarray(result.theta_dot, float)[k], np.asarray(result.theta_ddot, float)[k],
@@ -336,7 +389,7 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     compiled = _compiled_ready(result, int(k.size))
     residual = _residuals_compiled if compiled else _residuals_numpy
     r, mass_qq = residual(small, big, idx, t, theta, q, qd, w, wd)
-    kt = t0[None] + (w * w)[:, None, None] * centrifugal[None]
+    kt = _tangent_history(ends, w)
     dq = _perturbation(mass_qq, big.damping, kt, -r, t, compiled)
     dv = dq @ big.tip_jacobian(ref)[1]
     correction = float(np.max(np.abs(dv)))
