@@ -1,10 +1,11 @@
 """Honesty of the after-run check (docs/model.md §8.5 "After the run"; VALIDATION.md).
 
 For each row of the table in docs/model.md §8.5: the a-posteriori estimate of a run of N modes
-(:func:`samtb.analysis.aposteriori.residual_check`, checked against N' = ``next_size(N)``, sampling the lowest
-N' frequency as an integer-``modes`` run is checked) against the true history error
-max_t |v_N - v_ref| / max_t |v_ref| of a refined run at the same tolerance, their ratio (honest: within [1/3, 3])
-and the check's wall time. Run: ``python benchmarks/bench_aposteriori_honesty.py [ROW ...] [--cache DIR]``
+(:func:`samtb.analysis.aposteriori.residual_check`, checked against N' = ``next_size(N)``) against the true
+history error max_t |v_N - v_ref| / max_t |v_ref| of a refined run at the same tolerance, their ratio (honest:
+within [1/3, 3]) and the check's wall time: sampling for the lowest N' frequency (``vibration=None``, as the
+tests call it), and, column "auto", for the vibration frequency the ``modes = "auto"`` choice of the case
+gives (``ModeChoice.vibration_frequency``, as ``api.simulate`` calls it; the same when the choice knows none). Run: ``python benchmarks/bench_aposteriori_honesty.py [ROW ...] [--cache DIR]``
 (ROW: a row's name, default all; ``--cache``: keep the runs there as pickles, so a second call re-checks only).
 Most of the wall time is the refined references (the Kane 50 rad/s one at 24 modes longest).
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import math
 import pickle
 import sys
 import time
@@ -64,16 +66,18 @@ def simulate(example, modes, tables, cache):
 
 
 def row(name, cache=None):
-    """[(modes, check size, estimate, true, check's wall time)] of a row of :data:`ROWS`."""
+    """[(modes, check size, estimate, true, check's wall time, estimate "auto")] of a row of :data:`ROWS`."""
     example, sizes, ref_modes, tables = ROWS[name]
     ref = simulate(example, ref_modes, tables, cache).v_tip
+    vibration = api.case_modes(case(example, "auto", tables)).choice.vibration_frequency
     out = []
     for modes in sizes:
         run = simulate(example, modes, tables, cache)
         c = case(example, modes, tables)
         true = float(np.max(np.abs(run.v_tip - ref)) / np.max(np.abs(ref)))
-        check = residual_check(run, lambda o: api._build(c, o), c.options, smooth=smooth_model(c.beam, c.point_masses))
-        out.append((modes, check.check_size, check.error, true, check.wall_time))
+        checks = [residual_check(run, lambda o: api._build(c, o), c.options, smooth=smooth_model(c.beam, c.point_masses),
+                                 vibration=vib) for vib in (None, vibration if math.isfinite(vibration) else None)]
+        out.append((modes, checks[0].check_size, checks[0].error, true, checks[0].wall_time, checks[1].error))
     return out
 
 
@@ -85,13 +89,14 @@ def main(argv):
         Path(cache).mkdir(parents=True, exist_ok=True)
         argv = argv[:i] + argv[i + 2:]
     names = argv or list(ROWS)
-    print(f"{'row':12s} {'modes':>5s} {'vs':>3s} {'estimate':>10s} {'true':>10s} {'ratio':>6s} {'check ms':>9s}")
+    print(f"{'row':12s} {'modes':>5s} {'vs':>3s} {'estimate':>10s} {'true':>10s} {'ratio':>6s} {'check ms':>9s} "
+          f"{'auto':>10s} {'ratio':>6s}")
     for name in names:
         start = time.perf_counter()
-        for modes, big, est, true, wall in row(name, cache):
-            flag = "" if 1 / 3 <= est / true <= 3 else ("  low" if est < true else "  high")
-            print(f"{name:12s} {modes:5d} {big:3d} {est:10.3g} {true:10.3g} {est / true:6.2f} {1e3 * wall:9.1f}{flag}",
-                  flush=True)
+        for modes, big, est, true, wall, auto in row(name, cache):
+            flag = "" if 1 / 3 <= min(est, auto) / true and max(est, auto) / true <= 3 else "  not honest"
+            print(f"{name:12s} {modes:5d} {big:3d} {est:10.3g} {true:10.3g} {est / true:6.2f} {1e3 * wall:9.1f} "
+                  f"{auto:10.3g} {auto / true:6.2f}{flag}", flush=True)
         print(f"# {name}: {time.perf_counter() - start:.0f} s", flush=True)
 
 

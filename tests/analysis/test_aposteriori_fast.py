@@ -141,3 +141,27 @@ def test_which_path(run, monkeypatch):
     weight = ap.LOADED_WEIGHT if result.model.loads.active else 1
     assert not ap._compiled_ready(result, ap.BREAK_EVEN_SAMPLES // weight - 1)
     assert ap._compiled_ready(result, ap.BREAK_EVEN_SAMPLES)   # the kernels are in the cache (loaded above)
+
+
+def test_fast_newmark_equals_the_loop_with_substeps(run):
+    """The substeps (mass and tangent linear, the force's cubic spline between the samples): the compiled twin
+    equals the loop on the check's matrices, the tangent varying in time; one substep is the plain rule."""
+    case, result, big, _ = run
+    small = result.model
+    idx = ap.embed(small, big)
+    samples = _samples(result)
+    t, w = samples[0], samples[4]
+    r, mass = ap._residuals_numpy(small, big, idx, *samples)
+    from samtb.solve.statics import relative_rest_tangent
+
+    ref = np.zeros(big.n)
+    ref[idx] = result.q[int(np.argmax(np.abs(result.v_tip)))]
+    ends = tuple((s * s, relative_rest_tangent(big, ref, s)[1]) for s in (0.0, float(np.max(np.abs(w))) or 1.0))
+    kt = ap._tangent_history(ends, w)
+    plain = ap._perturbation(mass, big.damping, kt, -r, t)
+    np.testing.assert_array_equal(ap._perturbation(mass, big.damping, kt, -r, t, substeps=1), plain)
+    for count in (t.size, 3, 2):
+        args = (mass[:count], big.damping, kt[:count], -r[:count], t[:count])
+        loop = ap._perturbation(*args, substeps=3)
+        fast = ap._perturbation(*args, compiled=True, substeps=3)
+        assert np.max(np.abs(fast - loop)) <= 1e-10 * np.max(np.abs(loop)), count

@@ -176,8 +176,31 @@ def test_estimate_is_honest_at_speed():
     0.16 of the true error (1.24e-3 vs 7.61e-3) with the tangent frozen at the peak's state and the samples
     set by the lowest frequency there (100 samples: the trapezoidal rule detuned from the ringing); with the
     tangent linear in theta_dot^2 between the slowest and fastest states and the phase-error sampling
-    (aposteriori._tangent_history, _sample_count): 6.73e-3, 0.88."""
+    (aposteriori._tangent_history, _steps): 6.73e-3, 0.88."""
     check, true = _estimate_and_true("kane.toml", 6, 20, 1e-6, motion={"omega": 20.0})
     print(f"estimate {check.error:.3g}, true {true:.3g}, ratio {check.error / true:.2f}, {check.samples} samples")
     assert check.check_size == 8
+    _honest(check, true)
+
+
+def test_estimate_is_honest_on_the_slew_as_auto_checks_it():
+    """examples/slew.toml, 4 modes checked against 6, sampled for the vibration frequency its auto choice gives
+    (97 rad/s, the second bending mode, which rings after the 2 s slew and carries the error), against 16 modes:
+    every output time (801) and substeps (aposteriori._steps), measured 1.44e-4 vs 1.56e-4, 0.92 (0.06 before:
+    65 samples for the lowest frequency; still 0.12 under vibration=None, which samples for the first mode)."""
+    data = copy.deepcopy(load_example("slew.toml"))
+    data["simulation"]["rtol"] = 1e-6
+    data["model"]["modes"] = "auto"
+    vibration = api.case_modes(case_from_dict(data, base_dir=EXAMPLES)).choice.vibration_frequency
+    data["model"]["modes"] = 4
+    case = case_from_dict(data, base_dir=EXAMPLES)
+    run = api.simulate(case)
+    data["model"]["modes"] = 16
+    ref = api.simulate(case_from_dict(data, base_dir=EXAMPLES)).v_tip
+    true = float(np.max(np.abs(run.v_tip - ref)) / np.max(np.abs(ref)))
+    check = residual_check(run, lambda o: api._build(case, o), case.options, vibration=vibration,
+                           smooth=smooth_model(case.beam, case.point_masses))
+    print(f"vibration {vibration:.3g} rad/s: estimate {check.error:.3g}, true {true:.3g}, "
+          f"ratio {check.error / true:.2f}, {check.samples} samples")
+    assert vibration == pytest.approx(97.2, rel=0.01)
     _honest(check, true)

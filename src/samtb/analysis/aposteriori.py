@@ -33,8 +33,9 @@ quasi-statically (the mode-acceleration limit, the share of the truncated modes)
 samples resolve answer dynamically, so the resonant growth a vibrating mode's frequency error forces — a
 phase drift that a purely quasi-static correction misses (measured on examples/robot_arm.toml: 150 times
 too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_v h \le` :data:`RESOLUTION` and the trapezoidal rule's phase
-error on :math:`\omega_v` over the run at most :data:`PHASE` (:func:`_sample_count`: a ringing mode's error is a
-phase drift that grows with the time it rings, and a detuned correction misses its resonant growth), with
+error on :math:`\omega_v` over the run at most :data:`PHASE` (:func:`_steps`: a ringing mode's error is a
+phase drift that grows with the time it rings, and a detuned correction misses its resonant growth; where the
+samples cannot give the steps, substeps with the residual's cubic spline between the samples), with
 :math:`\omega_v` the highest frequency whose free vibration matters (the choice's
 :attr:`~samtb.analysis.convergence.ModeChoice.vibration_frequency`, when it knows it) or else the lowest frequency
 of the N'-model at the fastest output, between :data:`SAMPLES` and :data:`MAX_SAMPLES`, plus the time of the peak. The
@@ -61,6 +62,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from samtb.analysis.convergence import next_size, tail_factor
 
@@ -72,10 +74,12 @@ SAMPLES = 60
 MAX_SAMPLES = 1000
 #: the sampling resolves the lowest vibration: omega_1 h <= RESOLUTION (h the sample spacing)
 RESOLUTION = 1.0
-#: the most phase [rad] the trapezoidal rule may lose on the vibration over the run (:func:`_sample_count`): the
+#: the most phase [rad] the trapezoidal rule may lose on the vibration over the run (:func:`_steps`): the
 #: resonant growth it keeps is about sin(PHASE/2)/(PHASE/2) = 0.96 of the exact one (measured: 2 rad took 0.7 of
 #: the samples and left the slew's 5-mode estimate at 0.03 of the true error, not 0.08)
 PHASE = 1.0
+#: the most trapezoidal steps per sample interval (:func:`_steps`): each costs a linear solve, not a residual
+MAX_SUBSTEPS = 8
 #: Newmark's gamma of the correction's integration (1/2: the trapezoidal rule, no numerical damping)
 NEWMARK_GAMMA = 0.5
 
@@ -113,32 +117,40 @@ def embed(small, large) -> np.ndarray:
     return np.asarray(idx, int)
 
 
-def _perturbation_loop(mass, damping, stiffness, force, t) -> np.ndarray:
-    r"""The source of :func:`_perturbation` (the same arguments and result): one step after the other, a linear
-    solve per step."""
+def _perturbation_loop(mass, damping, stiffness, force, t, rate=None, substeps: int = 1) -> np.ndarray:
+    r"""The source of :func:`_perturbation` (the same arguments and result; ``rate`` (S, n) the force's time
+    derivative at the samples, read only with substeps): one step after the other, a linear solve per step."""
     g = NEWMARK_GAMMA
     b = 0.25 * (g + 0.5) ** 2
     n = force.shape[1]
     d_mat = np.zeros((n, n)) if damping is None else np.asarray(damping)
+    rate = np.zeros_like(force) if rate is None else rate
     out = np.zeros_like(force)
     x = _solve(stiffness[0], force[0])
     xd, xdd = np.zeros(n), np.zeros(n)
     out[0] = x
     for i in range(1, t.size):
-        h = float(t[i] - t[i - 1])
-        m = mass[i]
-        pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
-        pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
-        lhs = stiffness[i] + g / (b * h) * d_mat + m / (b * h * h)
-        x_new = _solve(lhs, force[i] + m @ pred_m + d_mat @ pred_d)
-        xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
-        xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
-        x, xdd = x_new, xdd_new
+        span = float(t[i] - t[i - 1])
+        h = span / substeps
+        for j in range(1, substeps + 1):
+            # M and K linear, f the cubic Hermite of (f, rate) at both ends; at s = 1 exactly the sample's
+            s = j / substeps
+            m = (1.0 - s) * mass[i - 1] + s * mass[i]
+            k = (1.0 - s) * stiffness[i - 1] + s * stiffness[i]
+            f = ((1.0 + 2.0 * s) * (1.0 - s) ** 2 * force[i - 1] + s * (1.0 - s) ** 2 * span * rate[i - 1]
+                 + s * s * (3.0 - 2.0 * s) * force[i] - s * s * (1.0 - s) * span * rate[i])
+            pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
+            pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
+            lhs = k + g / (b * h) * d_mat + m / (b * h * h)
+            x_new = _solve(lhs, f + m @ pred_m + d_mat @ pred_d)
+            xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
+            xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
+            x, xdd = x_new, xdd_new
         out[i] = x
     return out
 
 
-def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) -> np.ndarray:
+def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False, substeps: int = 1) -> np.ndarray:
     r"""The correction :math:`\delta(t)` of :math:`M\ddot\delta + D\dot\delta + K_T(t)\delta = f(t)` at the times ``t``.
 
     Newmark's trapezoidal rule (:math:`\gamma` = :data:`NEWMARK_GAMMA` = 1/2, :math:`\beta = (\gamma + 1/2)^2/4`
@@ -147,11 +159,18 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) ->
     frequency error forces; the modes far above follow the quasi-static solution (mode acceleration). Starts from
     the quasi-static state :math:`\delta(0) = K_T^{-1}f(0)`, :math:`\dot\delta(0) = 0`.
     ``mass``, ``stiffness``: (S, n, n) per sample; ``damping`` (n, n) or None; ``force`` (S, n).
+    ``substeps``: steps per sample interval, :math:`M` and :math:`K_T` linear in between and :math:`f` the
+    not-a-knot cubic spline through the samples (:class:`scipy.interpolate.CubicSpline`; its slopes at the
+    samples, the Hermite form, reproduce it): the rule's own frequency error :math:`(\omega h)^2/12` falls with the
+    step while the residual, whose evaluation is the check's cost, is evaluated only at the samples
+    (:func:`_steps`).
     ``compiled``: by :func:`samtb.solve.kernels.newmark`, the compiled twin of the source
     :func:`_perturbation_loop` (tests/analysis/test_aposteriori_fast.py holds them equal).
     """
+    # one step a sample never reads the slopes (their Hermite weights vanish at s = 1)
+    rate = np.zeros_like(force) if force.shape[0] < 2 or substeps == 1 else CubicSpline(t, force, axis=0)(t, 1)
     if not compiled or force.shape[0] == 1:
-        return _perturbation_loop(mass, damping, stiffness, force, t)
+        return _perturbation_loop(mass, damping, stiffness, force, t, rate, substeps)
     from samtb.solve import kernels
 
     n = force.shape[1]
@@ -161,9 +180,10 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False) ->
     d_mat = np.zeros((n, n)) if damping is None else np.array(damping, dtype=float)
     try:
         return kernels.newmark(c(mass, dtype=float), c(d_mat), c(stiffness, dtype=float), c(force, dtype=float),
-                               c(t, dtype=float), c(_solve(stiffness[0], force[0])), g, 0.25 * (g + 0.5) ** 2)
+                               c(rate, dtype=float), c(t, dtype=float), c(_solve(stiffness[0], force[0])), g,
+                               0.25 * (g + 0.5) ** 2, int(substeps))
     except np.linalg.LinAlgError:   # a singular step (none seen): the source's least-squares fallback
-        return _perturbation_loop(mass, damping, stiffness, force, t)
+        return _perturbation_loop(mass, damping, stiffness, force, t, rate, substeps)
 
 
 def _mass_and_bias(model, q, qd, w):
@@ -263,20 +283,20 @@ def _compiled_ready(result, samples: int) -> bool:
         return False
 
 
-def _sample_count(omega: float, span: float) -> int:
-    r"""The samples of a check over ``span`` [s] whose correction rings at ``omega`` [rad/s].
+def _steps(omega: float, span: float) -> float:
+    r"""The trapezoidal steps a check over ``span`` [s] whose correction rings at ``omega`` [rad/s] needs.
 
-    Evenly spaced at :math:`h = T/(S-1)`: :math:`\omega h \le` :data:`RESOLUTION`, and the trapezoidal rule's
-    phase error over the span, :math:`\omega T(\omega h)^2/12` (its relative frequency error
-    :math:`(\omega h)^2/12`; Hughes 1987 §9.3), at most :data:`PHASE`, so
-    :math:`S - 1 \ge \max\bigl(\omega T/R,\ \sqrt{(\omega T)^3/(12\,\Phi)}\bigr)`: a ringing mode's error
-    is a phase drift that grows with the time it rings, and a correction detuned by more than that misses the
-    resonant growth (measured: Kane's beam spun up to 20 rad/s at 100 samples, 0.16 of the true error).
-    At least :data:`SAMPLES`, at most :data:`MAX_SAMPLES` (and the output times, :func:`sample_indices`).
+    Evenly spaced at :math:`h = T/N`: :math:`\omega h \le` :data:`RESOLUTION`, and the rule's phase error over
+    the span, :math:`\omega T(\omega h)^2/12` (its relative frequency error :math:`(\omega h)^2/12`; Hughes 1987
+    §9.3), at most :data:`PHASE`, so :math:`N \ge \max\bigl(\omega T/R,\ \sqrt{(\omega T)^3/(12\,\Phi)}\bigr)`:
+    a ringing mode's error is a phase drift that grows with the time it rings, and a correction detuned by more
+    than that misses the resonant growth (measured: Kane's beam spun up to 20 rad/s at 100 samples, 0.16 of the
+    true error). The samples are at least :data:`SAMPLES`, at most :data:`MAX_SAMPLES` and the output times
+    (:func:`sample_indices`); the steps the samples cannot give are substeps (:func:`_perturbation`), at most
+    :data:`MAX_SUBSTEPS` a sample interval.
     """
     turns = span * omega
-    need = max(turns / RESOLUTION, math.sqrt(turns ** 3 / (12.0 * PHASE)))
-    return min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(need)) + 1))
+    return max(turns / RESOLUTION, math.sqrt(turns ** 3 / (12.0 * PHASE)))
 
 
 def _tangent_history(ends, w) -> np.ndarray:
@@ -373,15 +393,18 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     at = (i_peak,) if speed[i_slow] ** 2 == speed[i_fast] ** 2 else (i_slow, i_fast)
     ends = tuple((float(speed[i]) ** 2, tangent(i)) for i in at)
     # the samples resolve what vibrates: the choice's vibration frequency, else the lowest frequency of the
-    # N'-model at the fastest output (the centrifugal stiffening raises it), RESOLUTION and PHASE (_sample_count)
+    # N'-model at the fastest output's state (the centrifugal stiffening raises it, whose tangent is the last of
+    # ends), RESOLUTION and PHASE (_steps)
     if vibration is not None and math.isfinite(vibration):
         omega = float(vibration)
     else:
         state = np.zeros(big.n)
-        state[idx] = np.asarray(result.q[i_fast], float)
-        omega = _lowest_frequency(big.mass_and_bias(state, np.zeros_like(state), float(speed[i_fast]))[0][1:, 1:],
+        state[idx] = np.asarray(result.q[at[-1]], float)
+        omega = _lowest_frequency(big.mass_and_bias(state, np.zeros_like(state), float(speed[at[-1]]))[0][1:, 1:],
                                   ends[-1][1])
-    k = sample_indices(v, _sample_count(omega, float(result.t[-1] - result.t[0])))
+    need = _steps(omega, float(result.t[-1] - result.t[0]))
+    k = sample_indices(v, min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(need)) + 1)))
+    substeps = min(MAX_SUBSTEPS, max(1, int(math.ceil(need / max(1, k.size - 1)))))
     q, qd = np.asarray(result.q, float)[k], np.asarray(result.q_dot, float)[k]
     theta = np.asarray(result.theta, float)[k]
     w, wd, t = (np.asarray(result.theta_dot, float)[k], np.asarray(result.theta_ddot, float)[k],
@@ -390,7 +413,7 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     residual = _residuals_compiled if compiled else _residuals_numpy
     r, mass_qq = residual(small, big, idx, t, theta, q, qd, w, wd)
     kt = _tangent_history(ends, w)
-    dq = _perturbation(mass_qq, big.damping, kt, -r, t, compiled)
+    dq = _perturbation(mass_qq, big.damping, kt, -r, t, compiled, substeps)
     dv = dq @ big.tip_jacobian(ref)[1]
     correction = float(np.max(np.abs(dv)))
     error = tail_factor(n, n_big, smooth) * correction / peak

@@ -1117,22 +1117,26 @@ def embedded_residuals(small, big, idx, t, theta, q, qd, theta_dot, theta_ddot):
 
 
 @njit(cache=True)
-def newmark(mass, damping, stiffness, force, t, x0, gamma, beta):
-    r"""Newmark's method for :math:`M_i\ddot x + D\dot x + K_i x = f_i` on the samples ``t`` from ``x0``,
-    :math:`\dot x = \ddot x = 0` (:math:`\gamma`, :math:`\beta` its parameters; Newmark 1959, Hughes 1987 §9.1).
+def newmark(mass, damping, stiffness, force, rate, t, x0, gamma, beta, substeps):
+    r"""Newmark's method for :math:`M(t)\ddot x + D\dot x + K(t) x = f(t)` on the samples ``t`` from ``x0``,
+    :math:`\dot x = \ddot x = 0` (:math:`\gamma`, :math:`\beta` its parameters; Newmark 1959, Hughes 1987 §9.1),
+    ``substeps`` steps per sample interval.
 
     The compiled twin of :func:`samtb.analysis.aposteriori._perturbation_loop` (the source: the same steps in
-    the same order; ``tests/analysis/test_aposteriori_fast.py`` holds the two equal). Each step solves
+    the same order; ``tests/analysis/test_aposteriori_fast.py`` holds the two equal). Each step, at
+    :math:`s = j/m` of the interval :math:`[t_{i-1}, t_i]` (length :math:`H`, step :math:`h = H/m`), solves
 
     .. math::
 
-        \left(K_i + \frac{\gamma}{\beta h}D + \frac{M_i}{\beta h^2}\right)x_i = f_i
-            + M_i\left(\frac{x}{\beta h^2} + \frac{\dot x}{\beta h} + \left(\frac{1}{2\beta} - 1\right)\ddot x\right)
+        \left(K + \frac{\gamma}{\beta h}D + \frac{M}{\beta h^2}\right)x_{new} = f
+            + M\left(\frac{x}{\beta h^2} + \frac{\dot x}{\beta h} + \left(\frac{1}{2\beta} - 1\right)\ddot x\right)
             + D\left(\frac{\gamma}{\beta h}x + \left(\frac\gamma\beta - 1\right)\dot x
-            + h\left(\frac{\gamma}{2\beta} - 1\right)\ddot x\right)
+            + h\left(\frac{\gamma}{2\beta} - 1\right)\ddot x\right),
 
-    (LU with pivoting: :math:`K_i` need not be symmetric). ``mass``, ``stiffness``: (S, n, n); ``damping``
-    (n, n), zeros when undamped; ``force`` (S, n). Returns x (S, n).
+    :math:`M = (1-s)M_{i-1} + sM_i`, :math:`K` likewise, :math:`f` the cubic Hermite interpolant of the samples'
+    ``force`` and ``rate`` (:math:`\dot f`) (LU with pivoting: :math:`K` need not be symmetric). ``mass``,
+    ``stiffness``: (S, n, n); ``damping`` (n, n), zeros when undamped; ``force``, ``rate`` (S, n). Returns x at
+    the samples (S, n).
     """
     g, b = gamma, beta
     count, n = force.shape
@@ -1142,15 +1146,21 @@ def newmark(mass, damping, stiffness, force, t, x0, gamma, beta):
     xdd = np.zeros(n)
     out[0] = x
     for i in range(1, count):
-        h = t[i] - t[i - 1]
-        m = np.ascontiguousarray(mass[i])
-        pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
-        pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
-        lhs = stiffness[i] + g / (b * h) * damping + m / (b * h * h)
-        x_new = np.linalg.solve(lhs, force[i] + m @ pred_m + damping @ pred_d)
-        xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
-        xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
-        x = x_new
-        xdd = xdd_new
+        span = t[i] - t[i - 1]
+        h = span / substeps
+        for j in range(1, substeps + 1):
+            s = j / substeps
+            m = (1.0 - s) * mass[i - 1] + s * mass[i]
+            k = (1.0 - s) * stiffness[i - 1] + s * stiffness[i]
+            f = ((1.0 + 2.0 * s) * (1.0 - s) ** 2 * force[i - 1] + s * (1.0 - s) ** 2 * span * rate[i - 1]
+                 + s * s * (3.0 - 2.0 * s) * force[i] - s * s * (1.0 - s) * span * rate[i])
+            pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
+            pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
+            lhs = k + g / (b * h) * damping + m / (b * h * h)
+            x_new = np.linalg.solve(lhs, f + m @ pred_m + damping @ pred_d)
+            xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
+            xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
+            x = x_new
+            xdd = xdd_new
         out[i] = x
     return out

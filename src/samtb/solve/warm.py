@@ -173,7 +173,7 @@ def _warm_runs() -> None:
     _, mass = kernels.embedded_residuals(small, big, np.arange(small.n, dtype=np.int64), t, zeros, q, q, zeros, zeros)
     eye = np.eye(big.n)
     kernels.newmark(np.ascontiguousarray(mass), np.zeros((big.n, big.n)), np.stack([eye, eye]), np.zeros((2, big.n)),
-                    t, np.zeros(big.n), 0.5, 0.25)
+                    np.zeros((2, big.n)), t, np.zeros(big.n), 0.5, 0.25, 1)
 
 
 def main() -> int:
