@@ -388,13 +388,13 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
         return relative_rest_tangent(big, state, float(speed[i]))[1]
 
     # K_T(theta_dot) at the states of the slowest and the fastest output, linear in theta_dot^2 between them
-    # (_tangent_history): at speed the steady stretch changes the tangent as much as the centrifugal term does
+    # (_tangent_history): the steady stretch changes the elastic part with the speed, which one frozen state misses
     i_slow, i_fast = int(np.argmin(np.abs(speed))), int(np.argmax(np.abs(speed)))
     at = (i_peak,) if speed[i_slow] ** 2 == speed[i_fast] ** 2 else (i_slow, i_fast)
     ends = tuple((float(speed[i]) ** 2, tangent(i)) for i in at)
-    # the samples resolve what vibrates: the choice's vibration frequency, else the lowest frequency of the
-    # N'-model at the fastest output's state (the centrifugal stiffening raises it, whose tangent is the last of
-    # ends), RESOLUTION and PHASE (_steps)
+    # the steps resolve what vibrates (RESOLUTION, PHASE: _steps): the choice's vibration frequency, else the
+    # lowest frequency of the N'-model at the fastest output's state, the last of ends (where the centrifugal
+    # stiffening has raised it most)
     if vibration is not None and math.isfinite(vibration):
         omega = float(vibration)
     else:
