@@ -46,6 +46,8 @@ def case(example, modes, tables):
     """The example at ``modes`` with the row's tables (an rtol of None keeps the example's own)."""
     data = copy.deepcopy(read_toml(EXAMPLES / example))
     data["model"]["modes"] = modes
+    if modes != "auto":
+        data["model"].pop("accuracy", None)    # an example's accuracy is its automatic choice's
     data["simulation"]["rtol"] = 1e-10
     for table, values in tables.items():
         data.setdefault(table, {}).update(values)

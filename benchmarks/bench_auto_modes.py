@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from samtb import api
+from samtb.analysis import aposteriori
 from samtb.model import bases, quadrature
 from samtb.io.case import case_from_dict, read_toml
 
@@ -27,26 +28,17 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def run(example: str, modes, omega=None, check=True, **model):
-    data = copy.deepcopy(read_toml(EXAMPLES / example))
-    data["model"]["modes"] = modes
-    if modes != "auto":
-        data["model"].pop("accuracy", None)    # an example's accuracy is its automatic choice's
-    data["model"].update(model)
-    if modes == "auto":
-        data["model"]["check"] = check
-    if omega is not None:
-        data["motion"]["omega"] = omega
-    case = case_from_dict(data, name=example, base_dir=EXAMPLES)
+    case_ = case(example, modes, omega, check, **model)
     _clear()                                    # the cost of a fresh choice and fresh models, as in a new process
     start = time.perf_counter()
-    chosen = api.case_modes(case)
+    api.case_modes(case_)
     choice_time = time.perf_counter() - start
     start = time.perf_counter()
-    result = api.simulate(case)                 # the choice is cached now: this is the run alone
+    result = api.simulate(case_)                # the choice is cached now: this is the run alone
     run_time = time.perf_counter() - start
     _clear()                                    # and the whole call, as `samtb simulate` makes it
     start = time.perf_counter()
-    api.simulate(case)
+    api.simulate(case_)
     return result, choice_time, run_time, time.perf_counter() - start
 
 
@@ -57,6 +49,7 @@ def _clear() -> None:
     api._SAMPLES.clear()
     bases._AT.clear()
     quadrature._gauss_elements.cache_clear()
+    aposteriori._NUMPY_SECONDS[0] = 0.0        # a new process has spent nothing on numpy checks
 
 
 def main(quick: bool) -> None:
@@ -93,11 +86,39 @@ EXAMPLE_CASES = (("kane.toml", 5, 24), ("fgm_wedge.toml", 5, 20), ("robot_arm.to
 REPEAT = 5
 
 
+def _fresh_call(example: str, modes) -> float:
+    """The wall time [s] of one ``api.simulate`` call of ``example`` at ``modes`` in a new Python process whose
+    compiled engine is loaded (by a 5-mode Kane run first, as in :func:`examples`) and nothing else: the choice,
+    the models, the rules and the after-run check's kernels as a first call of a session finds them."""
+    import subprocess
+
+    code = ("import sys, time; sys.path.insert(0, %r); import bench_auto_modes as b; from samtb import api; "
+            "b.run('kane.toml', 5); case = b.case(%r, %r); b._clear(); t = time.perf_counter(); api.simulate(case); "
+            "print(time.perf_counter() - t)") % (str(Path(__file__).parent), example, modes)
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    return float(out.stdout.split()[-1])
+
+
+def case(example: str, modes, omega=None, check=True, **model):
+    """The example case at ``modes`` (``omega``: the motion's; ``model``: more [model] keys)."""
+    data = copy.deepcopy(read_toml(EXAMPLES / example))
+    data["model"]["modes"] = modes
+    if modes != "auto":
+        data["model"].pop("accuracy", None)    # an example's accuracy is its automatic choice's
+    data["model"].update(model)
+    if modes == "auto":
+        data["model"]["check"] = check
+    if omega is not None:
+        data["motion"]["omega"] = omega
+    return case_from_dict(data, name=example, base_dir=EXAMPLES)
+
+
 def examples() -> None:
     """Per simulation example: the history error of its integer modes and of auto against the refined run, what
     auto chooses, and the cost: one ``api.simulate`` call of the case with ``"auto"`` (choice, run, after-run
-    check) over one call with the example's integer, each from a fresh state (no cached choice, model or rule),
-    fastest of REPEAT each, interleaved in this process; beside it the choice alone and the check alone (the
+    check) over one call with the example's integer, each the first call of a new process with the compiled
+    engine loaded (:func:`_fresh_call`), fastest of REPEAT each, interleaved; beside it, in this process from a
+    fresh state (no cached choice, model or rule: :func:`_clear`), the choice alone and the check alone (the
     auto run with ``check = true`` minus the run with ``check = false``, over the latter)."""
     run("kane.toml", 5)                          # load the compiled integrator once, outside the timings
     print("| example | integer modes: history error | auto: modes, estimate, history error | choice [s] | "
@@ -105,11 +126,13 @@ def examples() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for example, given, ref_modes in EXAMPLE_CASES:
         ref = run(example, ref_modes)[0].v_tip
-        fixed, auto, unchecked = [], [], []
-        for _ in range(REPEAT):      # interleaved, so that a drift of the machine's speed hits all three alike
+        fixed, auto, unchecked, calls = [], [], [], {"auto": [], given: []}
+        for _ in range(REPEAT):      # interleaved, so that a drift of the machine's speed hits all alike
             fixed.append(run(example, given))
             auto.append(run(example, "auto"))
             unchecked.append(run(example, "auto", check=False)[2])
+            for modes in calls:
+                calls[modes].append(_fresh_call(example, modes))
         unchecked = min(unchecked)
         m = auto[0][0].metadata
 
@@ -117,7 +140,7 @@ def examples() -> None:
             return float(np.max(np.abs(r.v_tip - ref)) / np.max(np.abs(ref)))
 
         choice, auto_run = min(a[1] for a in auto), min(a[2] for a in auto)
-        auto_call, fixed_call = min(a[3] for a in auto), min(f[3] for f in fixed)
+        auto_call, fixed_call = min(calls["auto"]), min(calls[given])
         print(f"| {example} | {given}: {err(fixed[0][0]):.2g} | {m['modes']}: {m['modes_response_error']:.2g}, "
               f"{err(auto[0][0]):.2g} | {choice:.3f} | {auto_call:.3f} | {fixed_call:.3f} | "
               f"{auto_call / fixed_call:.2f} | {max(auto_run - unchecked, 0.0) / unchecked:.0%} |", flush=True)

@@ -63,6 +63,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from samtb.analysis.convergence import next_size, tail_factor
 
@@ -123,7 +124,8 @@ def _perturbation_loop(mass, damping, stiffness, force, t, rate=None, substeps: 
     g = NEWMARK_GAMMA
     b = 0.25 * (g + 0.5) ** 2
     n = force.shape[1]
-    d_mat = np.zeros((n, n)) if damping is None else np.asarray(damping)
+    damped = damping is not None
+    d_mat = np.asarray(damping) if damped else None
     rate = np.zeros_like(force) if rate is None else rate
     out = np.zeros_like(force)
     x = _solve(stiffness[0], force[0])
@@ -132,18 +134,23 @@ def _perturbation_loop(mass, damping, stiffness, force, t, rate=None, substeps: 
     for i in range(1, t.size):
         span = float(t[i] - t[i - 1])
         h = span / substeps
+        c_m, c_v, c_a = 1.0 / (b * h * h), 1.0 / (b * h), 0.5 / b - 1.0      # Newmark's predictor weights
+        # M and K linear over the interval, f the cubic Hermite of (f, rate) at both ends
+        m0, dm = mass[i - 1], mass[i] - mass[i - 1]
+        a0 = stiffness[i - 1] + c_m * m0
+        da = stiffness[i] - stiffness[i - 1] + c_m * dm
+        if damped:
+            a0 = a0 + g / (b * h) * d_mat
+        ends = np.stack([force[i - 1], span * rate[i - 1], force[i], span * rate[i]])
         for j in range(1, substeps + 1):
-            # M and K linear, f the cubic Hermite of (f, rate) at both ends; at s = 1 exactly the sample's
             s = j / substeps
-            m = (1.0 - s) * mass[i - 1] + s * mass[i]
-            k = (1.0 - s) * stiffness[i - 1] + s * stiffness[i]
-            f = ((1.0 + 2.0 * s) * (1.0 - s) ** 2 * force[i - 1] + s * (1.0 - s) ** 2 * span * rate[i - 1]
-                 + s * s * (3.0 - 2.0 * s) * force[i] - s * s * (1.0 - s) * span * rate[i])
-            pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
-            pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
-            lhs = k + g / (b * h) * d_mat + m / (b * h * h)
-            x_new = _solve(lhs, f + m @ pred_m + d_mat @ pred_d)
-            xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
+            hermite = np.array([(1.0 + 2.0 * s) * (1.0 - s) ** 2, s * (1.0 - s) ** 2, s * s * (3.0 - 2.0 * s),
+                                -s * s * (1.0 - s)])
+            rhs = hermite @ ends + (m0 + s * dm) @ (c_m * x + c_v * xd + c_a * xdd)
+            if damped:
+                rhs += d_mat @ (g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd)
+            x_new = _solve(a0 + s * da, rhs)
+            xdd_new = c_m * (x_new - x) - c_v * xd - c_a * xdd
             xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
             x, xdd = x_new, xdd_new
         out[i] = x
@@ -239,6 +246,12 @@ BREAK_EVEN_SAMPLES = 800
 #: a sample of a model with loads counts this many: the numpy path's load forces are one Python call a state
 #: (robot_arm at 3 modes: 60 ms against 9 ms on 143 samples)
 LOADED_WEIGHT = 7
+#: the one-off cost [s] of loading the check's kernels from numba's cache (above); a process whose numpy checks
+#: have taken this long in all loads them for the next (the rent-or-buy rule: at most twice the cheaper of
+#: the two for any number of checks, e.g. a sweep of short runs)
+KERNEL_LOAD_SECONDS = 0.05
+#: the wall time [s] this process has spent in checks on the numpy path (:func:`_compiled_ready`)
+_NUMPY_SECONDS = [0.0]
 
 
 def _kernels_loaded() -> bool:
@@ -255,7 +268,8 @@ def _compiled_ready(result, samples: int) -> bool:
     slower than the numpy path), and then: when the check's kernels (:data:`_KERNELS`:
     :func:`~samtb.solve.kernels.embedded_residuals`, :func:`~samtb.solve.kernels.newmark`) are loaded in this
     process already; else when the check is large enough to pay their one-off load (``samples``, each weighted
-    :data:`LOADED_WEIGHT` with loads, at least :data:`BREAK_EVEN_SAMPLES`) and they are in numba's on-disk cache,
+    :data:`LOADED_WEIGHT` with loads, at least :data:`BREAK_EVEN_SAMPLES`), or the process's numpy checks have
+    taken :data:`KERNEL_LOAD_SECONDS` in all (a sweep of short runs), and they are in numba's on-disk cache,
     or the run itself compiled the engine (its ~40 s paid: the check's kernels add ~7 s and fill the cache).
     A check never compiles on a run that loaded the engine from the cache. (A cache index left by an older
     kernels.py would recompile, but an edit of kernels.py recompiles the engine in the run too: numba checks the
@@ -270,7 +284,7 @@ def _compiled_ready(result, samples: int) -> bool:
     if _kernels_loaded():
         return True
     weight = LOADED_WEIGHT if result.model.loads.active else 1
-    if samples * weight < BREAK_EVEN_SAMPLES:
+    if samples * weight < BREAK_EVEN_SAMPLES and _NUMPY_SECONDS[0] < KERNEL_LOAD_SECONDS:
         return False
     if stats.compile_time > 0.0:
         return True
@@ -332,10 +346,12 @@ def _lowest_frequency(mass, stiffness) -> float:
 
 
 def _solve(a, b):
-    try:
-        return np.linalg.solve(a, b)
-    except np.linalg.LinAlgError:   # a free hinge at rest: the least-squares correction
-        return np.linalg.lstsq(a, b, rcond=None)[0]
+    """``a x = b`` by LAPACK's dgesv (LU with partial pivoting; the check's many small solves pay numpy's
+    checks otherwise); least squares where ``a`` is singular."""
+    _, _, x, info = _dgesv(a, b)
+    if info == 0:
+        return x
+    return np.linalg.lstsq(a, b, rcond=None)[0]   # a free hinge at rest: the least-squares correction
 
 
 def sample_indices(v_tip: np.ndarray, count: int | None = None) -> np.ndarray:
@@ -402,8 +418,11 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
         state[idx] = np.asarray(result.q[at[-1]], float)
         omega = _lowest_frequency(big.mass_and_bias(state, np.zeros_like(state), float(speed[at[-1]]))[0][1:, 1:],
                                   ends[-1][1])
-    need = _steps(omega, float(result.t[-1] - result.t[0]))
-    k = sample_indices(v, min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(need)) + 1)))
+    # the residual, whose evaluation is the check's cost, on samples that resolve the vibration (omega h <= RESOLUTION:
+    # its cubic spline is then within 0.3 % of it); the phase rule's further steps as substeps (a solve each)
+    span = float(result.t[-1] - result.t[0])
+    need = _steps(omega, span)
+    k = sample_indices(v, min(MAX_SAMPLES, max(SAMPLES, int(math.ceil(span * omega / RESOLUTION)) + 1)))
     substeps = min(MAX_SUBSTEPS, max(1, int(math.ceil(need / max(1, k.size - 1)))))
     q, qd = np.asarray(result.q, float)[k], np.asarray(result.q_dot, float)[k]
     theta = np.asarray(result.theta, float)[k]
@@ -411,9 +430,12 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
                 np.asarray(result.t, float)[k])
     compiled = _compiled_ready(result, int(k.size))
     residual = _residuals_compiled if compiled else _residuals_numpy
+    started = time.perf_counter()
     r, mass_qq = residual(small, big, idx, t, theta, q, qd, w, wd)
     kt = _tangent_history(ends, w)
     dq = _perturbation(mass_qq, big.damping, kt, -r, t, compiled, substeps)
+    if not compiled:
+        _NUMPY_SECONDS[0] += time.perf_counter() - started
     dv = dq @ big.tip_jacobian(ref)[1]
     correction = float(np.max(np.abs(dv)))
     error = tail_factor(n, n_big, smooth) * correction / peak
