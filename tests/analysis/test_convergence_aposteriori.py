@@ -130,12 +130,17 @@ def test_cli_reports_the_check(tmp_path, invoke):
     assert "\n" not in line and "try [model] modes = 6" in line and "0.0003" in line
 
 
-def test_quasi_static_run_is_checked_on_few_samples():
+def test_quasi_static_run_is_checked_on_few_samples(monkeypatch):
     """examples/fgm_wedge.toml under the default: the a-priori choice finds no mode whose free vibration reaches
     the accuracy (the 15 s spin-up leaves 7.6e-6 of its quasi-static size in the 152 rad/s first mode), so the
     check resolves no vibration (vibration_frequency 0) and takes SAMPLES evenly spaced output times plus the
     peak, not the 1000 the lowest frequency would ask for. Its estimate stays honest against a 16-mode run
     (measured 9.4e-5 vs 9.7e-5, the same estimate as on 1001 samples)."""
+    from samtb.analysis import aposteriori
+
+    # both checks below on the numpy path (which one a check takes depends on the process's history; the two
+    # agree to round-off of the correction, tests/analysis/test_aposteriori_fast.py)
+    monkeypatch.setattr(aposteriori, "_compiled_ready", lambda result, samples: False)
     data = copy.deepcopy(load_example("fgm_wedge.toml"))
     data["model"]["modes"] = "auto"
     case = case_from_dict(data, base_dir=EXAMPLES)
