@@ -32,14 +32,16 @@ quasi-static start :math:`\delta(0) = -K_T^{-1}r(0)`: the modes far above the sa
 quasi-statically (the mode-acceleration limit, the share of the truncated modes), the vibrating modes the
 samples resolve answer dynamically, so the resonant growth a vibrating mode's frequency error forces — a
 phase drift that a purely quasi-static correction misses (measured on examples/robot_arm.toml: 150 times
-too small) — is in the estimate. The samples: evenly spaced, :math:`\omega_v h \le` :data:`RESOLUTION` and the trapezoidal rule's phase
-error on :math:`\omega_v` over the run at most :data:`PHASE` (:func:`_steps`: a ringing mode's error is a
-phase drift that grows with the time it rings, and a detuned correction misses its resonant growth; where the
-samples cannot give the steps, substeps with the residual's cubic spline between the samples), with
+too small) — is in the estimate. The samples (where the residual is evaluated, two assemblies each: the
+check's cost): evenly spaced, :math:`\omega_v h \le` :data:`RESOLUTION` (the residual's cubic spline is then
+within 0.3 % of it), with
 :math:`\omega_v` the highest frequency whose free vibration matters (the choice's
 :attr:`~samtb.analysis.convergence.ModeChoice.vibration_frequency`, when it knows it) or else the lowest frequency
-of the N'-model at the fastest output, between :data:`SAMPLES` and :data:`MAX_SAMPLES`, plus the time of the peak. The
-estimate is
+of the N'-model at the fastest output, between :data:`SAMPLES` and :data:`MAX_SAMPLES`, plus the time of the peak.
+The steps of the trapezoidal rule (a solve each): so many that its phase error on :math:`\omega_v` over the run is
+at most :data:`PHASE` (:func:`_steps`: a ringing mode's error is a phase drift that grows with the time it rings,
+and a detuned correction misses its resonant growth), substeps between the samples (:math:`M'`, :math:`K_T`
+linear and the residual's cubic spline). The estimate is
 
 .. math::
 
