@@ -142,15 +142,22 @@ class Excitation:
 
     def mode_shares(self, omegas, hub, load_cos, load_sin, exact: bool = True) -> np.ndarray:
         r"""The free vibration of each mode over its quasi-static peak, for the modal force
-        :math:`F_k(t) = h_k\ddot	heta(t) + c_k\cos	heta(t) + s_k\sin	heta(t)` (``hub``, ``load_cos``,
+        :math:`F_k(t) = h_k\ddot\theta(t) + c_k\cos\theta(t) + s_k\sin\theta(t)` (``hub``, ``load_cos``,
         ``load_sin``: the modes' coefficients, one per frequency in ``omegas``) from a start in equilibrium
-        under the loads: :math:`\max_t|a_k - e^{i\omega_k t}L_k(0)| / \max_t|F_k - L_k(0)|`, :math:`L_k(t) =
-        c_k\cos	heta + s_k\sin	heta` the load part (its value at the start is balanced by the initial state,
-        :func:`samtb.solve.integrate.starting_state`; the hub acceleration's is not) and :math:`a_k` the
-        amplitude of :func:`vibration_share`, linear in F. ``exact`` False: the bound alone, by the triangle
-        inequality over the three histories, each with the bound of :func:`vibration_share` (the load histories
-        without the start's term: they are as smooth as the hub acceleration, twice more, capped at 2).
-        Without loads (``load_cos`` = ``load_sin`` = 0) this is :meth:`shares` (:meth:`bound`)."""
+        under the loads:
+
+        .. math::
+
+            w_k = \frac{\max_t|a_k(t) - e^{i\omega_k t}L_k(0) - L_k''(t)/\omega_k^2|}{\max_t|F_k(t) - L_k(0)|},
+
+        :math:`L_k = c_k\cos\theta + s_k\sin\theta` the load part (its value at the start is balanced by the
+        initial state, :func:`samtb.solve.integrate.starting_state`; the hub acceleration's is not), :math:`a_k`
+        the amplitude of :func:`vibration_share` (linear in F) and the load's slow part taken to second order,
+        :math:`L_k - L_k''/\omega_k^2` (a load turning at the hub speed forces its mode there). ``exact``
+        False: the bound alone, by the triangle inequality over the three histories, each with the bound of
+        :func:`vibration_share` (the load histories without the start's term; they are as smooth as the hub
+        acceleration, twice more, capped at 2). Without loads (``load_cos`` = ``load_sin`` = 0) this is
+        :meth:`shares` (:meth:`bound`)."""
         omegas = np.asarray(omegas, float)
         hub, load_cos, load_sin = (np.asarray(x, float) for x in (hub, load_cos, load_sin))
         if not (np.any(load_cos) or np.any(load_sin)):
