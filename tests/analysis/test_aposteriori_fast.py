@@ -169,3 +169,29 @@ def test_fast_newmark_equals_the_loop_with_substeps(run):
         loop = ap._perturbation(*args, substeps=3)
         fast = ap._perturbation(*args, compiled=True, substeps=3)
         assert np.max(np.abs(fast - loop)) <= 1e-10 * np.max(np.abs(loop)), count
+
+
+@pytest.mark.parametrize("knots", [2, 3, 4, 5, 50, 301])
+def test_spline_slopes_are_scipys(knots):
+    """The check's spline slopes (written out to spare a ``samtb simulate`` the import of scipy.interpolate) are
+    scipy's not-a-knot CubicSpline's, at uneven knots and on several columns, to 1e-13 of their size (measured
+    2e-16)."""
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(knots)
+    x = np.sort(rng.uniform(0.0, 10.0, knots))
+    y = rng.normal(size=(knots, 7))
+    ref = CubicSpline(x, y, axis=0)(x, 1)
+    assert np.max(np.abs(ap.spline_slopes(x, y) - ref)) <= 1e-13 * np.max(np.abs(ref))
+
+
+def test_the_check_does_not_import_scipy_interpolate():
+    """Importing scipy.interpolate costs a ``samtb simulate`` 0.1-0.4 s (docs/benchmarks.md): the after-run check
+    must not need it."""
+    import subprocess
+    import sys
+
+    code = ("import sys, samtb.api, samtb.analysis.aposteriori; "
+            "print('scipy.interpolate' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.strip()
+    assert out == "False"

@@ -64,7 +64,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.linalg import solve_banded
 from scipy.linalg.lapack import dgesv as _dgesv
 
 from samtb.analysis.convergence import next_size, tail_factor
@@ -159,6 +159,42 @@ def _perturbation_loop(mass, damping, stiffness, force, t, rate=None, substeps: 
     return out
 
 
+def spline_slopes(x, y) -> np.ndarray:
+    r"""The slopes at the knots ``x`` (increasing) of the not-a-knot cubic spline through ``y`` (knots first), as
+    :class:`scipy.interpolate.CubicSpline` ``(x, y, axis=0)(x, 1)`` gives them (tests/analysis/
+    test_aposteriori_fast.py holds them equal): the C² conditions
+    :math:`\Delta x_i s_{i-1} + 2(\Delta x_{i-1} + \Delta x_i)s_i + \Delta x_{i-1}s_{i+1}
+    = 3(\Delta x_i\delta_{i-1} + \Delta x_{i-1}\delta_i)`, :math:`\delta_i` the chords' slopes, closed by a
+    continuous third derivative at the second and the last but one knot (de Boor 1978, ch. IV), a banded
+    solve. Written out because importing :mod:`scipy.interpolate` costs a ``samtb simulate`` of an ``"auto"``
+    case 0.1-0.4 s, more than the whole check (docs/benchmarks.md)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    n = x.size
+    dx = np.diff(x)
+    dxr = dx.reshape((n - 1,) + (1,) * (y.ndim - 1))
+    slope = np.diff(y, axis=0) / dxr
+    if n == 2:
+        return np.stack([slope[0], slope[0]])
+    if n == 3:   # the parabola through the three points
+        a = np.array([[1.0, 1.0, 0.0], [dx[1], 2.0 * (dx[0] + dx[1]), dx[0]], [0.0, 1.0, 1.0]])
+        b = np.stack([2.0 * slope[0], 3.0 * (dxr[0] * slope[1] + dxr[1] * slope[0]), 2.0 * slope[1]])
+        return np.linalg.solve(a, b.reshape(3, -1)).reshape(y.shape)
+    ab = np.zeros((3, n))
+    b = np.empty_like(y)
+    ab[1, 1:-1] = 2.0 * (dx[:-1] + dx[1:])
+    ab[0, 2:] = dx[:-1]
+    ab[-1, :-2] = dx[1:]
+    b[1:-1] = 3.0 * (dxr[1:] * slope[:-1] + dxr[:-1] * slope[1:])
+    d = x[2] - x[0]
+    ab[1, 0], ab[0, 1] = dx[1], d
+    b[0] = ((dxr[0] + 2.0 * d) * dxr[1] * slope[0] + dxr[0] ** 2 * slope[1]) / d
+    d = x[-1] - x[-3]
+    ab[1, -1], ab[-1, -2] = dx[-2], d
+    b[-1] = (dxr[-1] ** 2 * slope[-2] + (2.0 * d + dxr[-1]) * dxr[-2] * slope[-1]) / d
+    return solve_banded((1, 1), ab, b, overwrite_ab=True, overwrite_b=True, check_finite=False)
+
+
 def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False, substeps: int = 1) -> np.ndarray:
     r"""The correction :math:`\delta(t)` of :math:`M\ddot\delta + D\dot\delta + K_T(t)\delta = f(t)` at the times ``t``.
 
@@ -169,7 +205,7 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False, su
     the quasi-static state :math:`\delta(0) = K_T^{-1}f(0)`, :math:`\dot\delta(0) = 0`.
     ``mass``, ``stiffness``: (S, n, n) per sample; ``damping`` (n, n) or None; ``force`` (S, n).
     ``substeps``: steps per sample interval, :math:`M` and :math:`K_T` linear in between and :math:`f` the
-    not-a-knot cubic spline through the samples (:class:`scipy.interpolate.CubicSpline`; its slopes at the
+    not-a-knot cubic spline through the samples (:func:`spline_slopes`; its slopes at the
     samples, the Hermite form, reproduce it): the rule's own frequency error :math:`(\omega h)^2/12` falls with the
     step while the residual, whose evaluation is the check's cost, is evaluated only at the samples
     (:func:`_steps`).
@@ -177,7 +213,7 @@ def _perturbation(mass, damping, stiffness, force, t, compiled: bool = False, su
     :func:`_perturbation_loop` (tests/analysis/test_aposteriori_fast.py holds them equal).
     """
     # one step a sample never reads the slopes (their Hermite weights vanish at s = 1)
-    rate = np.zeros_like(force) if force.shape[0] < 2 or substeps == 1 else CubicSpline(t, force, axis=0)(t, 1)
+    rate = np.zeros_like(force) if force.shape[0] < 2 or substeps == 1 else spline_slopes(t, force)
     if not compiled or force.shape[0] == 1:
         return _perturbation_loop(mass, damping, stiffness, force, t, rate, substeps)
     from samtb.solve import kernels
