@@ -81,7 +81,7 @@ def main(quick: bool) -> None:
 #: the simulation examples: (file, the integer modes it had before issue 14's review of the examples, the
 #: reference size of the refined run)
 EXAMPLE_CASES = (("kane.toml", 5, 24), ("fgm_wedge.toml", 5, 20), ("robot_arm.toml", 3, 20), ("slew.toml", 3, 20),
-                 ("slew_pd.toml", 3, 20), ("articulated_blade.toml", 6, 20), ("nrel5mw_blade.toml", 12, 24))
+                 ("slew_pd.toml", 3, 20), ("articulated_blade.toml", 6, 20), ("nrel5mw_blade.toml", 12, 40))
 #: repetitions of each timed run (the fastest is kept: the others are disturbed by the machine's load)
 REPEAT = 5
 

@@ -182,7 +182,8 @@ def test_estimate_is_honest_at_speed():
     0.16 of the true error (1.24e-3 vs 7.61e-3) with the tangent frozen at the peak's state and the samples
     set by the lowest frequency there (100 samples: the trapezoidal rule detuned from the ringing); with the
     tangent linear in theta_dot^2 between the slowest and fastest states and the phase-error sampling
-    (aposteriori._tangent_history, _steps): 6.73e-3, 0.88."""
+    (aposteriori._tangent_history, _steps): 6.73e-3, 0.88; the residual on ~1/3 of those samples and the rest
+    of the steps as substeps: 6.76e-3, 0.89."""
     check, true = _estimate_and_true("kane.toml", 6, 20, 1e-6, motion={"omega": 20.0})
     print(f"estimate {check.error:.3g}, true {true:.3g}, ratio {check.error / true:.2f}, {check.samples} samples")
     assert check.check_size == 8
@@ -192,8 +193,9 @@ def test_estimate_is_honest_at_speed():
 def test_estimate_is_honest_on_the_slew_as_auto_checks_it():
     """examples/slew.toml, 4 modes checked against 6, sampled for the vibration frequency its auto choice gives
     (97 rad/s, the second bending mode, which rings after the 2 s slew and carries the error), against 16 modes:
-    every output time (801) and substeps (aposteriori._steps), measured 1.44e-4 vs 1.56e-4, 0.92 (0.06 before:
-    65 samples for the lowest frequency; still 0.12 under vibration=None, which samples for the first mode)."""
+    777 samples (omega h <= 1 at 97 rad/s) and 8 substeps (aposteriori._steps), measured 1.42e-4 vs 1.56e-4,
+    0.91 (0.06 before: 65 samples for the lowest frequency; 0.07 under vibration=None, which samples for the
+    first mode)."""
     data = copy.deepcopy(load_example("slew.toml"))
     data["simulation"]["rtol"] = 1e-6
     data["model"]["modes"] = "auto"
