@@ -1,8 +1,7 @@
 """``samtb simulate`` interrupted (issue 12, goal 4) and its first run after an installation (goal 3).
 
 A real process on a pseudo-terminal (so that it shows its progress line) running a long compiled case
-(2400 s of the Kane spin-up, ~4-5 s of compiled integration on an idle machine: 600 s took 1.1 s, short
-enough for the signal to land after the run had ended) is sent SIGINT or SIGTERM once its
+(600 s of the Kane spin-up, ~2-3 s of compiled integration unloaded) is sent SIGINT or SIGTERM once its
 progress line shows the integration running: it must exit with 128 + the signal (130, 143), print one
 ``samtb:`` line and no traceback, and leave ``OUT.partial.csv`` with the samples up to where it stopped."""
 
@@ -23,8 +22,6 @@ import pytest
 from samtb.solve import kernels
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-#: the simulated time [s] of the run that is interrupted
-DURATION = 2400.0
 
 
 def samtb_command() -> list[str]:
@@ -35,7 +32,7 @@ def samtb_command() -> list[str]:
 
 def _long_case(kane_data, write_case):
     kane_data["model"]["modes"] = 5
-    kane_data["simulation"].update(duration=DURATION, output_step=0.1, engine="compiled")
+    kane_data["simulation"].update(duration=600.0, output_step=0.1, engine="compiled")
     return write_case(kane_data, "long.toml")
 
 
@@ -74,14 +71,17 @@ def test_a_signal_stops_a_compiled_run_with_its_partial_result(tmp_path, kane_da
     out = tmp_path / "long.csv"
     master, slave = pty.openpty()
     env = dict(os.environ, MPLBACKEND="Agg", SAMTB_NO_BACKGROUND_COMPILE="1")
+    # SIGINT's default disposition in the child: a suite started in the background by a non-interactive shell
+    # (`pytest &`) ignores SIGINT, and an ignored signal stays ignored across exec (the run then ends normally)
     proc = subprocess.Popen([*samtb_command(), "simulate", str(case), "-o", str(out), "--no-plot"], cwd=tmp_path,
-                            env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave)
+                            env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     os.close(slave)
     try:
         # the progress line carries the elapsed time: the second one shows the integration is under way
         seen = _read_until(master, proc, b"%]", timeout=600.0)
         assert b"%]" in seen, seen[-500:]
-        assert b"t = " in seen   # the progress line on a terminal: "t = ... / 2400 s [ p%] ... s"
+        assert b"t = " in seen   # the progress line on a terminal: "t = ... / 600 s [ p%] ... s"
         proc.send_signal(signum)
         rc = proc.wait(timeout=60)
         err = (seen + _drain(master)).decode(errors="replace")
@@ -99,9 +99,9 @@ def test_a_signal_stops_a_compiled_run_with_its_partial_result(tmp_path, kane_da
     assert proc.stdout.read() == b""   # no summary
     assert not out.exists()
     table = np.genfromtxt(tmp_path / "long.partial.csv", delimiter=",", names=True)
-    assert 1 < table.size < 10 * DURATION + 1
+    assert 1 < table.size < 6001
     assert np.all(np.isfinite(table["v_tip"])) and np.all(np.diff(table["t"]) > 0)
-    assert table["t"][0] == 0.0 and table["t"][-1] < DURATION
+    assert table["t"][0] == 0.0 and table["t"][-1] < 600.0
 
 
 def test_the_first_run_after_installation_takes_the_scipy_engine_and_says_so(invoke, tmp_path, monkeypatch):
