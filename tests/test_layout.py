@@ -61,3 +61,25 @@ def test_every_subpackage_says_its_role():
             continue
         doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8")))
         assert doc and len(doc.split()) >= 10, f"samtb.{package} has no docstring stating its role"
+
+
+ROOT = SRC.parents[1]
+SOURCES = sorted([*SRC.rglob("*.py"), *(ROOT / "benchmarks").glob("*.py"), *(ROOT / "examples").glob("*.py"),
+                  *(ROOT / "tests").rglob("*.py")])
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_sources_compile_without_warnings(path):
+    """No invalid escape sequence (a docstring's LaTeX ``\\mathcal`` outside a raw string: a DeprecationWarning
+    now, a SyntaxError later) nor any other compile warning, and no docstring with a tab (LaTeX's ``\\theta``
+    outside a raw string is a tab and "heta")."""
+    import warnings
+
+    text = path.read_text(encoding="utf-8")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tree = compile(text, str(path), "exec", ast.PyCF_ONLY_AST)
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            doc = ast.get_docstring(node, clean=False)
+            assert doc is None or "\t" not in doc, (path, getattr(node, "name", "module"))

@@ -182,15 +182,16 @@ def _add_point_masses(model: Model, plane: str, idx: np.ndarray, mass: np.ndarra
 
     A point mass :math:`(m, J, d)` at :math:`s_p` moves transversely by :math:`u = w(s_p) + d\,\psi_p`
     (its centre, linearised) and turns with the section, :math:`\psi_p`; its centre lies at radius
-    :math:`R_c = r_0 + s_p + d`. From :math:`T = 	frac12 m\dot u^2 + 	frac12 J\dot\psi_p^2` and the
-    quadratic part of its centrifugal potential :math:`-	frac12 m\Omega^2 x_c^2`, with
-    :math:`x_c = r_0 + s_p - 	frac12\int_0^{s_p} w'^2 + d\cos\psi_p`:
+    :math:`R_c = r_0 + s_p + d`. From :math:`T = \tfrac12 m\dot u^2 + \tfrac12 J\dot\psi_p^2` and the
+    quadratic part of its centrifugal potential :math:`-\tfrac12 m\Omega^2 x_c^2`, with
+    :math:`x_c = r_0 + s_p - \tfrac12\int_0^{s_p} w'^2 + d\cos\psi_p`:
 
     * mass :math:`m\,u^Tu + J\,\psi_p^T\psi_p`;
     * stiffening :math:`m\Omega^2R_c` added to :math:`\hat N(s)` for :math:`s < s_p`, and
       :math:`m\Omega^2R_c\,d\,\psi_p^T\psi_p` (the offset arm's own foreshortening);
-    * chordwise: the in-plane softening :math:`-m\Omega^2u^Tu` (from :math:`-	frac12 m\Omega^2 y_c^2`);
-    * flapwise: :math:`-\Omega^2J\psi_p^T\psi_p`, the term of the sections' :math:`ho I` (module
+    * chordwise: the in-plane softening :math:`-m\Omega^2u^Tu` (from :math:`-\tfrac12 m\Omega^2 y_c^2`);
+    * flapwise: :math:`-\Omega^2J\psi_p^T\psi_p`, the term of the sections' :math:`
+ho I` (module
       docstring), the body's inertia about the flap axis taken as :math:`J` like a section's.
     """
     if not model.point_masses:

@@ -509,7 +509,7 @@ def static_tip(model, lin) -> float:
 
 
 def _hub_coupling(model, lin) -> np.ndarray:
-    """:math:`\mathcal M_{q\theta}(q_{ref})` of the linearisation (computed when it does not carry it)."""
+    r""":math:`\mathcal M_{q\theta}(q_{ref})` of the linearisation (computed when it does not carry it)."""
     if lin.hub_coupling is not None:
         return lin.hub_coupling
     mass, _ = model.mass_and_bias(lin.q_ref, np.zeros_like(lin.q_ref), lin.speed)

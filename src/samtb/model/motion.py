@@ -125,8 +125,8 @@ def pd_law(kp: float, kd: float, ki: float, torque_limit: float, strain_gain: fl
 
     .. math::
 
-        	au = \mathrm{sat}_{	au_{max}}ig(k_p e + k_d\dot e + k_i z - g\,M_rig), \qquad
-        e = 	heta_{ref} - 	heta,\ z = \int_0^t e\,dt,\ M_r = EI(0)\psi'(0)
+        \tau = \mathrm{sat}_{\tau_{max}}\big(k_p e + k_d\dot e + k_i z - g\,M_r\big), \qquad
+        e = \theta_{ref} - \theta,\ z = \int_0^t e\,dt,\ M_r = EI(0)\psi'(0)
 
     (``error`` e [rad], ``error_rate`` [rad/s], ``integral`` z [rad s], ``root_moment`` M_r [N m], the
     elastic root bending moment; ``torque_limit`` [N m], ``math.inf`` for none; docs/control.md).
@@ -404,7 +404,7 @@ class PDHub(FreeHub, _SlewProfile):
 
     Gains ``kp`` [N m/rad], ``kd`` [N m s/rad], ``ki`` [N m/(rad s)] (``ki`` > 0 appends the integral of the
     error, z [rad s], as the last state), ``torque_limit`` [N m] (saturation; ``math.inf``: none),
-    ``strain_gain`` g [-] (N m of torque per N m of elastic root bending moment, :math:`	au \mathrel{-}= g M_r`).
+    ``strain_gain`` g [-] (N m of torque per N m of elastic root bending moment, :math:`\tau \mathrel{-}= g M_r`).
     The reference (:func:`pd_reference`) runs from ``initial_angle`` to ``target``: a step at t = 0 when
     ``slew_time`` is 0, else the rest-to-rest ``profile`` of :class:`Slew` over ``slew_time`` [s] (with
     ``accel_fraction``), convolved with ``shaper`` if given. ``torque`` (of :class:`FreeHub`) is unused.
