@@ -8,8 +8,7 @@ import pickle
 from collections import OrderedDict
 from dataclasses import dataclass, replace
 
-from samtb.analysis.convergence import (ModeChoice, choose_run_modes, hub_samples, loads_vary_in_time,
-                                        motion_time_scale, smooth_model)
+from samtb.analysis.convergence import ModeChoice, choose_run_modes, hub_samples, motion_time_scale, smooth_model
 from samtb.io.case import MISSING, Case, CaseError
 from samtb.model.motion import ConstantSpeed
 from samtb.solve.integrate import SimulationError, initial_hub_speed, simulate_model
@@ -34,20 +33,28 @@ def _build(case: Case, options) -> Model:
     take those very models (a model is immutable: its arrays are read-only)."""
     if case.beam is None:
         raise CaseError("beam", MISSING, "this case has no [beam] table (a dimensionless case cannot be simulated)")
-    key = _digest((case.beam, case.hub, options, tuple(case.point_masses), case.loads))
-    model = _MODELS.get(key) if key is not None else None
-    if model is not None:
-        _MODELS.move_to_end(key)
-        return model
+    return _remembered(_MODELS, _digest((case.beam, case.hub, options, tuple(case.point_masses), case.loads)),
+                       lambda: _build_model(case, options), _MODEL_CACHE_SIZE)
+
+
+def _build_model(case: Case, options) -> Model:
     if case.loads is not None:   # [loads]: gravity and external loads (docs/model.md §3.9)
-        model = build_model(case.beam, case.hub, options, point_masses=case.point_masses, loads=case.loads)
-    else:
-        model = build_model(case.beam, case.hub, options, point_masses=case.point_masses)
-    if key is not None:
-        _MODELS[key] = model
-        while len(_MODELS) > _MODEL_CACHE_SIZE:
-            _MODELS.popitem(last=False)
-    return model
+        return build_model(case.beam, case.hub, options, point_masses=case.point_masses, loads=case.loads)
+    return build_model(case.beam, case.hub, options, point_masses=case.point_masses)
+
+
+def _remembered(store: OrderedDict, key: str | None, make, size: int):
+    """``store[key]``, made by ``make()`` when absent and kept, the least recently used dropped beyond ``size``
+    entries; ``make()`` alone when ``key`` is None (inputs that cannot be digested are not cached)."""
+    if key is None:
+        return make()
+    if key in store:
+        store.move_to_end(key)
+        return store[key]
+    value = store[key] = make()
+    while len(store) > size:
+        store.popitem(last=False)
+    return value
 
 
 #: the models built in this process, keyed on the digest of their inputs (:func:`_build`)
@@ -84,50 +91,34 @@ def case_modes(case: Case) -> CaseModes:
     step = case.simulation.output_step if case.simulation is not None else 1.0
     duration = case.simulation.duration if case.simulation is not None else 1.0
     motion = case.motion if case.motion is not None else ConstantSpeed(0.0, 0.0)
-    hub_only = _hub_only(case, motion)
+    weighted = _starts_in_equilibrium(case, motion)
     samples = _hub_samples(motion, duration)
-    key = _choice_key(case, samples, motion_time_scale(motion, step), duration, hub_only)
-    choice = _CHOICES.get(key) if key is not None else None
-    if choice is None:
-        choice = choose_run_modes(lambda o: _build(case, o), case.options, motion, duration, step, case.auto_modes,
-                                  smooth=smooth_model(case.beam, case.point_masses), hub_only=hub_only,
-                                  samples=samples)
-        if key is not None:
-            _CHOICES[key] = choice
-            while len(_CHOICES) > _CHOICE_CACHE_SIZE:
-                _CHOICES.popitem(last=False)
-    else:
-        _CHOICES.move_to_end(key)
+    key = _choice_key(case, samples, motion_time_scale(motion, step), duration, weighted)
+    choice = _remembered(_CHOICES, key, lambda: choose_run_modes(
+        lambda o: _build(case, o), case.options, motion, duration, step, case.auto_modes,
+        smooth=smooth_model(case.beam, case.point_masses), weighted=weighted, samples=samples), _CHOICE_CACHE_SIZE)
     return CaseModes(replace(case.options, modes=choice.modes), choice)
 
 
 def _hub_samples(motion, duration: float):
     """:func:`samtb.analysis.convergence.hub_samples` (the motion sampled in Python, ~2 ms), once per process
     per (motion, duration): every ``simulate`` of an ``"auto"`` case needs them for its choice's cache key."""
-    key = _digest((motion, float(duration)))
-    hit = _SAMPLES.get(key) if key is not None else None
-    if hit is None:
-        hit = hub_samples(motion, duration)
-        if key is not None:
-            _SAMPLES[key] = hit
-            while len(_SAMPLES) > _MODEL_CACHE_SIZE:
-                _SAMPLES.popitem(last=False)
-    return hit
+    return _remembered(_SAMPLES, _digest((motion, float(duration))), lambda: hub_samples(motion, duration),
+                       _MODEL_CACHE_SIZE)
 
 
 #: :func:`_hub_samples` of this process
 _SAMPLES: "OrderedDict[str, tuple]" = OrderedDict()
 
 
-def _hub_only(case: Case, motion) -> bool:
+def _starts_in_equilibrium(case: Case, motion) -> bool:
     """Whether the run starts in equilibrium and nothing but the hub's motion and constant loads excites it: no
     load with a time table, and not ``start = "rest"`` at a nonzero initial speed or under loads (the default
     start with loads is their equilibrium); the a-priori phase bound weights the vibrating modes then
     (:func:`samtb.analysis.convergence.choose_run_modes`)."""
     loads = case.loads
-    if loads is not None and loads.active:
-        if loads_vary_in_time(loads) or case.start == "rest":
-            return False
+    if loads is not None and loads.active and (loads.varies_in_time or case.start == "rest"):
+        return False
     if isinstance(motion, ConstantSpeed) and not motion.steady_start and motion.omega != 0.0:
         return False
     return not (case.start == "rest" and initial_hub_speed(motion) != 0.0)
@@ -142,11 +133,10 @@ _CHOICES: "OrderedDict[str, ModeChoice]" = OrderedDict()
 _CHOICE_CACHE_SIZE = 256
 
 
-def _choice_key(case: Case, samples, tau: float, duration: float, hub_only: bool) -> str | None:
+def _choice_key(case: Case, samples, tau: float, duration: float, weighted: bool) -> str | None:
     """A digest of the inputs of the choice; None when one cannot be pickled (then no caching)."""
     speed, excitation = samples
-    accel = None if excitation is None or not hub_only else (excitation.accel.tobytes(),
-                                                             excitation.angle.tobytes())
+    accel = None if excitation is None or not weighted else (excitation.accel.tobytes(), excitation.angle.tobytes())
     return _digest((case.beam, case.hub, case.options, tuple(case.point_masses), case.loads,
                     float(speed), float(tau), accel, float(duration), case.auto_modes))
 

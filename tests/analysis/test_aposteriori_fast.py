@@ -29,6 +29,7 @@ from samtb.analysis import aposteriori as ap
 from samtb.analysis.convergence import next_size, smooth_model
 from samtb.io.case import case_from_dict
 from samtb.solve import kernels
+from samtb.solve.statics import relative_rest_tangent
 
 from tests.conftest import EXAMPLES, load_example
 
@@ -84,19 +85,22 @@ def test_compiled_residual_equals_numpy(run):
     np.testing.assert_allclose(m_c, m_np, rtol=1e-12, atol=1e-12 * np.max(np.abs(m_np)))
 
 
+def _check_matrices(run):
+    """What the check integrates for the run's case: the N'-model, the samples' times and hub speeds, the
+    residual and N'-mass at them (the numpy path), and the state of the peak embedded in the N'-model."""
+    _, result, big, _ = run
+    idx = ap.embed(result.model, big)
+    samples = _samples(result)
+    r, mass = ap._residuals_numpy(result.model, big, idx, *samples)
+    ref = np.zeros(big.n)
+    ref[idx] = result.q[int(np.argmax(np.abs(result.v_tip)))]
+    return big, samples[0], samples[4], r, mass, ref
+
+
 def test_fast_newmark_equals_the_loop(run):
     """On the check's own matrices (the N'-mass at the samples, its damping, the tangent of the peak), driven by
     the residual; and with a doubled damping, a 1-sample and a 2-sample history."""
-    case, result, big, _ = run
-    small = result.model
-    idx = ap.embed(small, big)
-    samples = _samples(result)
-    t, w = samples[0], samples[4]
-    r, mass = ap._residuals_numpy(small, big, idx, *samples)
-    ref = np.zeros(big.n)
-    ref[idx] = result.q[int(np.argmax(np.abs(result.v_tip)))]
-    from samtb.solve.statics import relative_rest_tangent
-
+    big, t, w, r, mass, ref = _check_matrices(run)
     elastic = relative_rest_tangent(big, ref, 0.0)[1]
     kt = elastic[None] + (w * w)[:, None, None] * (relative_rest_tangent(big, ref, 1.0)[1] - elastic)[None]
     damping = big.damping
@@ -150,16 +154,7 @@ def test_which_path(run, monkeypatch):
 def test_fast_newmark_equals_the_loop_with_substeps(run):
     """The substeps (mass and tangent linear, the force's cubic spline between the samples): the compiled twin
     equals the loop on the check's matrices, the tangent varying in time; one substep is the plain rule."""
-    case, result, big, _ = run
-    small = result.model
-    idx = ap.embed(small, big)
-    samples = _samples(result)
-    t, w = samples[0], samples[4]
-    r, mass = ap._residuals_numpy(small, big, idx, *samples)
-    from samtb.solve.statics import relative_rest_tangent
-
-    ref = np.zeros(big.n)
-    ref[idx] = result.q[int(np.argmax(np.abs(result.v_tip)))]
+    big, t, w, r, mass, ref = _check_matrices(run)
     ends = tuple((s * s, relative_rest_tangent(big, ref, s)[1]) for s in (0.0, float(np.max(np.abs(w))) or 1.0))
     kt = ap._tangent_history(ends, w)
     plain = ap._perturbation(mass, big.damping, kt, -r, t)

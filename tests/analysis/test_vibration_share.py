@@ -91,7 +91,7 @@ def test_weighting_only_where_the_run_starts_in_equilibrium():
                        (case("kane.toml"), case("robot_arm.toml"), case("robot_arm.toml", start="rest")))
     table = replace(arm, loads=replace(arm.loads, gravity_table=((0.0, 1.0), (1.0, 0.5))))
     for c, weighted in ((kane, True), (arm, True), (rest, False), (table, False)):
-        assert api._hub_only(c, c.motion) is weighted, c.name
+        assert api._starts_in_equilibrium(c, c.motion) is weighted, c.name
 
 
 #: the hub speed [rad/s] of the turning-load closed forms

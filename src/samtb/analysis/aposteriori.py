@@ -429,14 +429,17 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     idx = embed(small, big)
     loaded = small.loads.active
     i_peak = int(np.argmax(np.abs(v)))
-    ref = np.zeros(big.n)
-    ref[idx] = np.asarray(result.q[i_peak], float)
     speed = np.asarray(result.theta_dot, float)
+
+    def embedded(i):
+        """The run's state of output ``i`` in the N'-model's coordinates."""
+        state = np.zeros(big.n)
+        state[idx] = np.asarray(result.q[i], float)
+        return state
 
     def tangent(i):
         """The N'-tangent at the run's (embedded) state of output ``i``, at its hub speed (and load angle)."""
-        state = np.zeros(big.n)
-        state[idx] = np.asarray(result.q[i], float)
+        state = embedded(i)
         if loaded:
             return loaded_rest_tangent(big, state, float(speed[i]), float(result.theta[i]), float(result.t[i]))[1]
         return relative_rest_tangent(big, state, float(speed[i]))[1]
@@ -452,8 +455,7 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     if vibration is not None and math.isfinite(vibration):
         omega = float(vibration)
     else:
-        state = np.zeros(big.n)
-        state[idx] = np.asarray(result.q[at[-1]], float)
+        state = embedded(at[-1])
         omega = _lowest_frequency(big.mass_and_bias(state, np.zeros_like(state), float(speed[at[-1]]))[0][1:, 1:],
                                   ends[-1][1])
     # the residual, whose evaluation is the check's cost, on samples that resolve the vibration (omega h <= RESOLUTION:
@@ -474,7 +476,7 @@ def residual_check(result, build, options, smooth: bool = True, vibration: float
     dq = _perturbation(mass_qq, big.damping, kt, -r, t, compiled, substeps)
     if not compiled:
         _NUMPY_SECONDS[0] += time.perf_counter() - started
-    dv = dq @ big.tip_jacobian(ref)[1]
+    dv = dq @ big.tip_jacobian(embedded(i_peak))[1]
     correction = float(np.max(np.abs(dv)))
     error = tail_factor(n, n_big, smooth) * correction / peak
     if not math.isfinite(error):

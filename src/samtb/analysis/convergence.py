@@ -38,7 +38,7 @@ For a prescribed hub motion that starts in equilibrium, with no loads or only co
 acceleration :math:`\ddot\theta(t)` and the loads turning with the hub angle (gravity, an inertial force: in the
 floating frame :math:`Q_0 + A\cos\theta + B\sin\theta`, :func:`modal_forcing`) are the only excitations, and the
 bound is weighted (:func:`_weighted_phase`): :math:`\max_k r_k w_k \min(2, |\delta\omega_k| T)` over every
-undamped mode, :math:`r_k` the mode's share of the quasi-static tip response (:func:`tip_participation`; with
+undamped mode, :math:`r_k` the mode's share of the quasi-static tip response (:attr:`ModalForcing.participation`; with
 loads, of its peak over the motion) and :math:`w_k` the free vibration the excitation leaves in a single mode of
 that frequency over its quasi-static peak (:func:`vibration_share`, :meth:`Excitation.mode_shares`, from the
 exact split of Duhamel's integral): small for a motion slow against the mode (Kane's 15 s spin-up on its
@@ -429,7 +429,9 @@ class ModalForcing:
 
     @property
     def participation(self) -> np.ndarray:
-        """:math:`p_k` [m s^2/rad] of :func:`tip_participation`."""
+        r""":math:`p_k = (J_y\phi_k)(\phi_k^T f)/\omega_k^2` [m s^2/rad]: each mode's quasi-static tip deflection per
+        unit hub acceleration, :math:`f = -\mathcal M_{q\theta}` as in :func:`static_tip`; the modal expansion of the
+        quasi-static tip response, :math:`\sum_k p_k = J_y K^{-1} f`."""
         return self.tip * self.hub / self.omega**2
 
     @property
@@ -461,32 +463,13 @@ def modal_forcing(model, lin) -> ModalForcing:
     hub = phi.T @ -_hub_coupling(model, lin)
     zero = np.zeros(lam.size)
     loads = model.loads
-    if not loads.active or loads_vary_in_time(loads):
+    if not loads.active or loads.varies_in_time:
         return ModalForcing(np.sqrt(lam), tip, hub, zero, zero)
     q = lin.q_ref
     at = [model.load_forces(q, angle, 0.0)[1:] for angle in (0.0, 0.5 * math.pi, math.pi)]
     constant = 0.5 * (at[0] + at[2])
     tip_ref = float(model.kinematics(q, np.zeros_like(q)).y[-1])
     return ModalForcing(np.sqrt(lam), tip, hub, phi.T @ (0.5 * (at[0] - at[2])), phi.T @ (at[1] - constant), tip_ref)
-
-
-def loads_vary_in_time(loads) -> bool:
-    """Whether a load has a time table (its factor changes in time: not a constant load)."""
-    from samtb.model.loads import TABLE_NAMES
-
-    return any(getattr(loads, name + "_table") is not None for name in TABLE_NAMES)
-
-
-def tip_participation(model, lin) -> tuple[np.ndarray, np.ndarray]:
-    r"""The undamped modes' frequencies :math:`\omega_k` [rad/s] (ascending, positive) and quasi-static tip
-    deflections per unit hub acceleration :math:`p_k` [m s^2/rad] about the linearisation ``lin``.
-
-    :math:`p_k = (J_y\phi_k)(\phi_k^T f)/\omega_k^2` with the modes of :func:`modal_forcing` and
-    :math:`f = -\mathcal M_{q\theta}` as in :func:`static_tip`: the modal expansion of the quasi-static tip
-    response, :math:`\sum_k p_k = J_y K^{-1} f`. Empty when the eigenproblem fails.
-    """
-    m = modal_forcing(model, lin)
-    return m.omega, m.participation
 
 
 def static_tip(model, lin) -> float:
@@ -614,7 +597,7 @@ def _weighted_phase(fine: ModalForcing, coarse: ModalForcing, static: float, dur
     peak (:meth:`Excitation.mode_shares`; its bound first, the integrated share only for the modes whose bound
     exceeds ``accuracy`` / 10, or whose vibration r_k w_k reaches ``accuracy``); a mode the coarse basis lacks
     counts as fully out of phase (2). Driven by the hub acceleration alone, P_k = |p_k| max|theta_ddot| and
-    P = |static| max|theta_ddot| (:func:`tip_participation`, :func:`static_tip`); with constant loads P_k and P
+    P = |static| max|theta_ddot| (:attr:`ModalForcing.participation`, :func:`static_tip`); with constant loads P_k and P
     are the peaks over the motion of the modal and summed quasi-static tip deflections, the latter from the
     reference state's. Returns (the bound, the highest frequency [rad/s] whose vibration r_k w_k reaches
     ``accuracy``, 0 if none: :attr:`ModeChoice.vibration_frequency`); NaN without a duration."""
@@ -651,18 +634,19 @@ def _weighted_phase(fine: ModalForcing, coarse: ModalForcing, static: float, dur
 
 
 def choose_run_modes(build: Callable, options, motion, duration: float, output_step: float, request: AutoModes,
-                     smooth: bool = True, hub_only: bool = True, samples=None) -> ModeChoice:
+                     smooth: bool = True, weighted: bool = True, samples=None) -> ModeChoice:
     """:func:`choose_modes` for a run of ``motion`` over ``duration`` [s]: at its peak hub speed, with the cutoff
     of its time scale (:func:`motion_time_scale`, else ``output_step``) and the phase bound over ``duration``.
 
-    ``hub_only``: the hub acceleration is the only excitation (no loads, a start in equilibrium); then the
-    phase bound of a prescribed motion is weighted by each mode's :func:`vibration_share` (module docstring).
+    ``weighted``: the run starts in equilibrium and only the hub's motion and constant loads excite it; then the
+    phase bound of a prescribed motion is weighted by each mode's free vibration (:meth:`Excitation.mode_shares`,
+    module docstring).
     ``samples``: :func:`hub_samples` of ``motion`` when the caller has them. The one recipe of
     ``api.case_modes`` and the reproduction's runs.
     """
     speed, excitation = hub_samples(motion, duration) if samples is None else samples
     return choose_modes(build, options, speed, motion_time_scale(motion, output_step), request, float(duration),
-                        smooth=smooth, excitation=excitation if hub_only else None)
+                        smooth=smooth, excitation=excitation if weighted else None)
 
 
 def _phase(fine, coarse, cutoff: float, duration: float | None) -> float:

@@ -139,6 +139,11 @@ class Loads:
         return any(v != 0.0 for v in self.gravity + self.tip_force + self.distributed_force) or self.tip_moment != 0.0
 
     @property
+    def varies_in_time(self) -> bool:
+        """Whether a load has a time table (its factor changes in time: not a constant load)."""
+        return any(getattr(self, name + "_table") is not None for name in TABLE_NAMES)
+
+    @property
     def has_gravity(self) -> bool:
         return any(v != 0.0 for v in self.gravity)
 

@@ -1122,8 +1122,9 @@ def newmark(mass, damping, stiffness, force, rate, t, x0, gamma, beta, substeps)
     :math:`\dot x = \ddot x = 0` (:math:`\gamma`, :math:`\beta` its parameters; Newmark 1959, Hughes 1987 §9.1),
     ``substeps`` steps per sample interval.
 
-    The compiled twin of :func:`samtb.analysis.aposteriori._perturbation_loop` (the source: the same steps in
-    the same order; ``tests/analysis/test_aposteriori_fast.py`` holds the two equal). Each step, at
+    The compiled twin of :func:`samtb.analysis.aposteriori._perturbation_loop` (the source: the same steps, the
+    interval's matrices formed once as there; ``tests/analysis/test_aposteriori_fast.py`` holds the two equal).
+    Each step, at
     :math:`s = j/m` of the interval :math:`[t_{i-1}, t_i]` (length :math:`H`, step :math:`h = H/m`), solves
 
     .. math::
@@ -1148,17 +1149,20 @@ def newmark(mass, damping, stiffness, force, rate, t, x0, gamma, beta, substeps)
     for i in range(1, count):
         span = t[i] - t[i - 1]
         h = span / substeps
+        c_m, c_v, c_a = 1.0 / (b * h * h), 1.0 / (b * h), 0.5 / b - 1.0
+        # M and K linear over the interval, f the cubic Hermite of (f, rate) at both ends
+        m0 = np.ascontiguousarray(mass[i - 1])
+        dm = mass[i] - mass[i - 1]
+        a0 = stiffness[i - 1] + c_m * m0 + g / (b * h) * damping
+        da = stiffness[i] - stiffness[i - 1] + c_m * dm
         for j in range(1, substeps + 1):
             s = j / substeps
-            m = (1.0 - s) * mass[i - 1] + s * mass[i]
-            k = (1.0 - s) * stiffness[i - 1] + s * stiffness[i]
-            f = ((1.0 + 2.0 * s) * (1.0 - s) ** 2 * force[i - 1] + s * (1.0 - s) ** 2 * span * rate[i - 1]
-                 + s * s * (3.0 - 2.0 * s) * force[i] - s * s * (1.0 - s) * span * rate[i])
-            pred_m = x / (b * h * h) + xd / (b * h) + (0.5 / b - 1.0) * xdd
-            pred_d = g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd
-            lhs = k + g / (b * h) * damping + m / (b * h * h)
-            x_new = np.linalg.solve(lhs, f + m @ pred_m + damping @ pred_d)
-            xdd_new = (x_new - x) / (b * h * h) - xd / (b * h) - (0.5 / b - 1.0) * xdd
+            f = ((1.0 + 2.0 * s) * (1.0 - s) ** 2 * force[i - 1] + s * (1.0 - s) ** 2 * (span * rate[i - 1])
+                 + s * s * (3.0 - 2.0 * s) * force[i] - s * s * (1.0 - s) * (span * rate[i]))
+            rhs = (f + np.ascontiguousarray(m0 + s * dm) @ (c_m * x + c_v * xd + c_a * xdd)
+                   + damping @ (g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd))
+            x_new = np.linalg.solve(a0 + s * da, rhs)
+            xdd_new = c_m * (x_new - x) - c_v * xd - c_a * xdd
             xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
             x = x_new
             xdd = xdd_new
