@@ -58,6 +58,8 @@ from typing import Callable
 
 import numpy as np
 
+from samtb.model.motion import sample
+
 __all__ = ["LADDER", "DEFAULT_ACCURACY", "DEFAULT_MAX_MODES", "AutoModes", "ModeChoice", "motion_time_scale", "hub_samples", "choose_run_modes",
            "cutoff_frequency", "tail_factor", "vibration_share", "Excitation", "next_size", "smooth_model", "choose_modes", "choose_modes_for_frequencies", "converged_value"]
 
@@ -125,7 +127,7 @@ class Excitation:
         if end > 0.0 and count > t.size * end / t[-1]:
             if count not in self._resampled:
                 fine = np.linspace(0.0, end, count)
-                hist = np.array([self.motion(x) for x in fine], dtype=float).reshape(count, 3)
+                hist = sample(self.motion, fine)
                 self._resampled[count] = (fine, hist[:, 2].copy(), hist[:, 0].copy())
             return self._resampled[count]
         return t, accel, angle
@@ -720,7 +722,7 @@ MOTION_SAMPLES = 2001
 def _motion_samples(motion, duration: float) -> tuple[np.ndarray, np.ndarray]:
     """(t, (S, 3) angle, speed, acceleration) of a prescribed motion on MOTION_SAMPLES points of [0, duration]."""
     t = np.linspace(0.0, float(duration), MOTION_SAMPLES)
-    return t, np.array([motion(x) for x in t], dtype=float).reshape(t.size, 3)
+    return t, sample(motion, t)
 
 
 def peak_speed(motion, duration: float) -> float:
@@ -738,8 +740,8 @@ def hub_samples(motion, duration: float) -> tuple[float, Excitation | None]:
     an :class:`Excitation` (None for a free or pd hub), from one sampling of the motion."""
     if hasattr(motion, "reference"):          # pd hub: the reference it follows
         t = np.linspace(0.0, float(duration), MOTION_SAMPLES)
-        speeds = [abs(float(motion.reference(x)[1])) for x in t]
-        return max(max(speeds), abs(float(getattr(motion, "initial_speed", 0.0)))), None
+        speeds = np.abs(sample(motion, t)[:, 1])
+        return max(float(np.max(speeds)), abs(float(getattr(motion, "initial_speed", 0.0)))), None
     if hasattr(motion, "initial_speed"):      # a free hub
         return abs(float(motion.initial_speed)), None
     t, hist = _motion_samples(motion, duration)

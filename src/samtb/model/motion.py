@@ -42,7 +42,7 @@ from samtb.model.shaping import Shaper
 
 __all__ = ["SpinUp", "ConstantSpeed", "CallableMotion", "TabulatedMotion", "FreeHub", "Motion", "Prescribed",
            "spin_up_law", "constant_speed_law", "sine_pulse_law", "Slew", "slew_law", "shaped_slew_law", "SLEW_PROFILES",
-           "PDHub", "pd_law", "pd_reference"]
+           "PDHub", "pd_law", "pd_reference", "sample"]
 
 #: Codes of the slew profiles (plain ints: the compiled kernel takes them as a law parameter).
 CYCLOIDAL, BANG_BANG, TRAPEZOIDAL = 0, 1, 2
@@ -467,3 +467,100 @@ class PDHub(FreeHub, _SlewProfile):
 
 Prescribed = Union[SpinUp, ConstantSpeed, Slew, CallableMotion, TabulatedMotion]
 Motion = Union[Prescribed, FreeHub]
+
+
+def sample(motion, t) -> np.ndarray:
+    """(S, 3) angle [rad], speed [rad/s] and acceleration [rad/s^2] of the prescribed ``motion`` at the times ``t``
+    [s] (S,): ``motion(t)`` at each time.
+
+    The closed-form motions (:class:`SpinUp`, :class:`ConstantSpeed`, :class:`Slew`, shaped or not) and
+    :class:`TabulatedMotion` are evaluated on the whole array at once: the array forms below follow the scalar
+    laws above term by term (those are the source; tests/model/test_motion_samples.py holds the two equal to
+    round-off, across every branch), because the automatic choice of modes samples the motion thousands of
+    times (docs/model.md §8.5) and one Python call per time cost it several milliseconds. A :class:`PDHub` gives
+    its reference (:meth:`PDHub.reference`: angle and speed, the acceleration column zero). Any other motion is
+    called one time after the other."""
+    t = np.asarray(t, float)
+    if isinstance(motion, SpinUp):
+        return _spin_up_samples(float(motion.omega), float(motion.ramp_time), t)
+    if isinstance(motion, ConstantSpeed):
+        w = float(motion.omega)
+        return np.stack([motion.angle + w * t, np.full(t.shape, w), np.zeros(t.shape)], axis=-1)
+    if isinstance(motion, Slew):
+        if motion.shaper is None:
+            return _slew_samples(float(motion.angle), float(motion.slew_time), float(motion.start_time), motion.code,
+                                 motion.fraction, t)
+        out = np.zeros(t.shape + (3,))
+        for a, d in zip(motion.shaper.amplitudes, motion.shaper.times):   # the order of shaped_slew_law
+            out += a * _slew_samples(float(motion.angle), float(motion.slew_time), float(motion.start_time) + d,
+                                     motion.code, motion.fraction, t)
+        return out
+    if isinstance(motion, TabulatedMotion):
+        s = motion._spline
+        t0, t1 = s.x[0], s.x[-1]
+        tc = np.clip(t, t0, t1)
+        out = np.stack([s(tc), s(tc, 1), s(tc, 2)], axis=-1)
+        after = t > t1
+        w = float(s(t1, 1))
+        out[after] = np.stack([float(s(t1)) + w * (t[after] - t1), np.full(int(after.sum()), w),
+                               np.zeros(int(after.sum()))], axis=-1)
+        return out
+    if isinstance(motion, PDHub):   # its reference (angle, speed; zero acceleration column: not sampled)
+        change = float(motion.target - motion.initial_angle)
+        if motion.slew_time == 0.0:
+            return np.stack([np.full(t.shape, float(motion.initial_angle) + change), np.zeros(t.shape),
+                             np.zeros(t.shape)], axis=-1)
+        out = np.zeros(t.shape + (3,))
+        for a, d in zip(*motion.impulses):   # the order of pd_reference
+            out += a * _slew_samples(change, float(motion.slew_time), d, motion.code, motion.fraction, t)
+        out[..., 0] += float(motion.initial_angle)
+        out[..., 2] = 0.0
+        return out
+    return np.array([motion(x) for x in t.ravel()], dtype=float).reshape(t.shape + (3,))
+
+
+def _spin_up_samples(omega: float, ramp_time: float, t: np.ndarray) -> np.ndarray:
+    """:func:`spin_up_law` at the times ``t`` (array form of :func:`sample`)."""
+    w, T = omega, ramp_time
+    out = np.empty(t.shape + (3,))
+    ramp = t <= T
+    tr = t[ramp]
+    c = 2.0 * math.pi / T
+    out[ramp, 0] = w * tr * tr / (2.0 * T) + w * T / (4.0 * math.pi**2) * (np.cos(c * tr) - 1.0)
+    out[ramp, 1] = w * tr / T - w / (2.0 * math.pi) * np.sin(c * tr)
+    out[ramp, 2] = w / T * (1.0 - np.cos(c * tr))
+    after = ~ramp
+    out[after, 0] = w * T / 2.0 + w * (t[after] - T)
+    out[after, 1] = w
+    out[after, 2] = 0.0
+    return out
+
+
+def _slew_samples(angle: float, slew_time: float, start_time: float, profile: int, accel_fraction: float,
+                  t: np.ndarray) -> np.ndarray:
+    """:func:`slew_law` at the times ``t`` (array form of :func:`sample`)."""
+    d, ts = angle, slew_time
+    tau = (t - start_time) / ts
+    out = np.zeros(t.shape + (3,))
+    out[tau >= 1.0, 0] = d
+    moving = (tau > 0.0) & (tau < 1.0)
+    if profile == CYCLOIDAL:
+        x = tau[moving]
+        c = 2.0 * math.pi * x
+        out[moving] = np.stack([d * (x - np.sin(c) / (2.0 * math.pi)), d / ts * (1.0 - np.cos(c)),
+                                2.0 * math.pi * d / (ts * ts) * np.sin(c)], axis=-1)
+        return out
+    f = 0.5 if profile == BANG_BANG else accel_fraction
+    speed = d / ((1.0 - f) * ts)
+    acc = speed / (f * ts)
+    rising = moving & (tau < f)
+    s = tau[rising] * ts
+    out[rising] = np.stack([0.5 * acc * s * s, acc * s, np.full(s.shape, acc)], axis=-1)
+    coasting = moving & (tau >= f) & (tau <= 1.0 - f)
+    s = f * ts
+    out[coasting, 0] = 0.5 * acc * s * s + speed * (tau[coasting] - f) * ts
+    out[coasting, 1] = speed
+    falling = moving & (tau > 1.0 - f)
+    s = (1.0 - tau[falling]) * ts
+    out[falling] = np.stack([d - 0.5 * acc * s * s, acc * s, np.full(s.shape, -acc)], axis=-1)
+    return out
