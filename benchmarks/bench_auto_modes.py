@@ -6,7 +6,8 @@ of the choice against the true history error max |v - v_ref| / max |v_ref| of a 
 for the Kane beam, 20 otherwise). Run: ``python benchmarks/bench_auto_modes.py [--quick | --examples]``
 (``--quick``: only the Kane spin-up at 4 rad/s; ``--examples``: every simulation example, see
 :func:`examples`; ``--cli``: the command a user runs, ``samtb simulate``, end to end, see :func:`cli`). Timings on
-a shared machine are noisy: compare ratios from one run.
+a shared machine are noisy: compare ratios from one run. ``--sweep``: one case of a sweep whose cases each need their
+own choice (:func:`sweep`).
 """
 
 from __future__ import annotations
@@ -86,6 +87,52 @@ EXAMPLE_CASES = (("kane.toml", 5, 24), ("fgm_wedge.toml", 5, 20), ("robot_arm.to
 REPEAT = 5
 
 
+def _bytecode() -> None:
+    """Compile samtb's sources to bytecode, as ``pip install`` leaves them: a machine that sets
+    PYTHONDONTWRITEBYTECODE would otherwise compile every module a call imports (the automatic choice's
+    analysis modules: ~9 ms) in every new process, which no installed copy does."""
+    import compileall
+
+    import samtb
+
+    compileall.compile_dir(str(Path(samtb.__file__).parent), quiet=1)
+
+
+def sweep(count: int = 12) -> None:
+    """Per simulation example: the mean wall time of one case in a sweep of ``count`` cases run one after the other
+    in one process whose compiled engine is loaded, each case with its own choice (the cases differ in their
+    simulated duration, by 1 % each: a setting the choice reads), ``"auto"`` over the example's integer; fastest
+    of REPEAT sweeps each, interleaved, each in a new process. The after-run check's kernels load when the
+    process's numpy checks have paid for them (:data:`samtb.analysis.aposteriori.KERNEL_LOAD_SECONDS`), as in
+    a sweep's worker."""
+    import subprocess
+
+    _bytecode()
+    code = ("import sys, time, copy; sys.path.insert(0, %r); import bench_auto_modes as b; from samtb import api; "
+            "from samtb.io.case import case_from_dict, read_toml; b.run('kane.toml', 5); b._clear(); "
+            "base = read_toml(b.EXAMPLES / %r); cases = []\n"
+            "for k in range(%d):\n"
+            "    d = copy.deepcopy(base); d['model']['modes'] = %r\n"
+            "    if d['model']['modes'] != 'auto': d['model'].pop('accuracy', None)\n"
+            "    d['simulation']['duration'] = float(d['simulation']['duration']) * (1 + 0.01 * k)\n"
+            "    cases.append(case_from_dict(d, name=%r, base_dir=b.EXAMPLES))\n"
+            "t = time.perf_counter()\n"
+            "for c in cases: api.simulate(c)\n"
+            "print((time.perf_counter() - t) / len(cases))")
+    print(f"| example | auto: one case of a sweep [s] | integer [s] | auto / integer |")
+    print("|---|---|---|---|")
+    for example, given, _ in EXAMPLE_CASES:
+        times = {"auto": [], given: []}
+        for _ in range(REPEAT):
+            for modes in times:
+                out = subprocess.run([sys.executable, "-c", code % (str(Path(__file__).parent), example, count, modes,
+                                                                     example)],
+                                     check=True, capture_output=True, text=True)
+                times[modes].append(float(out.stdout.split()[-1]))
+        auto, fixed = min(times["auto"]), min(times[given])
+        print(f"| {example} | {auto:.3f} | {fixed:.3f} | {auto / fixed:.2f} |", flush=True)
+
+
 def _fresh_call(example: str, modes) -> float:
     """The wall time [s] of one ``api.simulate`` call of ``example`` at ``modes`` in a new Python process whose
     compiled engine is loaded (by a 5-mode Kane run first, as in :func:`examples`) and nothing else: the choice,
@@ -120,6 +167,7 @@ def examples() -> None:
     engine loaded (:func:`_fresh_call`), fastest of REPEAT each, interleaved; beside it, in this process from a
     fresh state (no cached choice, model or rule: :func:`_clear`), the choice alone and the check alone (the
     auto run with ``check = true`` minus the run with ``check = false``, over the latter)."""
+    _bytecode()
     run("kane.toml", 5)                          # load the compiled integrator once, outside the timings
     print("| example | integer modes: history error | auto: modes, estimate, history error | choice [s] | "
           "auto: simulate [s] | integer: simulate [s] | auto / integer | check / run |")
@@ -173,6 +221,7 @@ def cli() -> None:
     import subprocess
     import tempfile
 
+    _bytecode()
     print("| example | auto: samtb simulate [s] | integer: samtb simulate [s] | auto / integer |")
     print("|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
@@ -197,6 +246,8 @@ def cli() -> None:
 if __name__ == "__main__":
     if "--cli" in sys.argv[1:]:
         cli()
+    elif "--sweep" in sys.argv[1:]:
+        sweep()
     elif "--examples" in sys.argv[1:]:
         examples()
     else:
