@@ -239,17 +239,16 @@ def _mass_and_bias(model, q, qd, w):
 def _residuals_numpy(small, big, idx, t, theta, q, qd, w, wd):
     r"""The residual r (S, n') of the N'-model's flexible rows at the embedded N-model states, and the N'-mass
     blocks :math:`\mathcal M'_{qq}` (S, n', n') (module docstring): the numpy source, from
-    :meth:`Model.mass_and_bias` (batched) and :meth:`Model.load_forces` (one state a call: it has no batched
-    form). ``t``, ``theta``, ``q``, ``qd``, ``w`` (:math:`\dot\theta`), ``wd`` (:math:`\ddot\theta`): the
-    samples, one row each; ``idx``: :func:`embed`. :func:`samtb.solve.kernels.embedded_residuals` is the
-    compiled twin."""
+    :meth:`Model.mass_and_bias` and :meth:`Model.load_forces` (both batched: one call a model). ``t``,
+    ``theta``, ``q``, ``qd``, ``w`` (:math:`\dot\theta`), ``wd`` (:math:`\ddot\theta`): the samples, one row
+    each; ``idx``: :func:`embed`. :func:`samtb.solve.kernels.embedded_residuals` is the compiled twin."""
     count = t.size
     loaded = small.loads.active
     # the N-model's accelerations at the output states (flexible rows with the run's hub acceleration)
     mass, h = _mass_and_bias(small, q, qd, w)
     rhs = -h[:, 1:] - mass[:, 1:, 0] * wd[:, None]
     if loaded:
-        rhs += np.array([small.load_forces(q[i], theta[i], t[i])[1:] for i in range(count)])
+        rhs += small.load_forces(q, theta, t)[:, 1:]
     qdd = np.linalg.solve(mass[:, 1:, 1:], rhs[..., None])[..., 0]
     # embedded in the N'-model: the residual of its flexible rows
     Q, Qd, Qdd = (np.zeros((count, big.n)) for _ in range(3))
@@ -257,7 +256,7 @@ def _residuals_numpy(small, big, idx, t, theta, q, qd, w, wd):
     mass, h = _mass_and_bias(big, Q, Qd, w)
     r = (mass[:, 1:, 0] * wd[:, None] + (mass[:, 1:, 1:] @ Qdd[..., None])[..., 0] + h[:, 1:])
     if loaded:
-        r -= np.array([big.load_forces(Q[i], theta[i], t[i])[1:] for i in range(count)])
+        r -= big.load_forces(Q, theta, t)[:, 1:]
     return r, mass[:, 1:, 1:]
 
 

@@ -297,17 +297,24 @@ class Model:
         )
 
     def tip_jacobian(self, q: np.ndarray) -> np.ndarray:
-        """d(x, y)(l)/dq, shape (2, n): the generalised force of a tip load F is ``J^T F``."""
+        """d(x, y)(l)/dq, shape (2, n): the generalised force of a tip load F is ``J^T F``.
+
+        ``q`` may carry leading batch axes: (..., 2, n)."""
         na, nt = self.n_alpha, self.n_translational
-        alpha = self.phi_alpha @ q[:na]
-        eps = self.phi_epsilon @ q[na:nt]
+        q = np.asarray(q, float)
+        if q.ndim == 1:      # one state: the products as they always were (its numbers unchanged to the bit)
+            alpha = self.phi_alpha @ q[:na]
+            eps = self.phi_epsilon @ q[na:nt]
+        else:
+            alpha = q[..., :na] @ self.phi_alpha.T
+            eps = q[..., na:nt] @ self.phi_epsilon.T
         _, _, fxa, fxe, fya, fye, *_ = _integrands(self.kinematics_kind, alpha, eps)
         row = self.cumulative[-1]
-        out = np.zeros((2, self.n))
-        out[0, :na] = row @ (fxa[:, None] * self.phi_alpha)
-        out[0, na:nt] = row @ (fxe[:, None] * self.phi_epsilon)
-        out[1, :na] = row @ (fya[:, None] * self.phi_alpha)
-        out[1, na:nt] = row @ (fye[:, None] * self.phi_epsilon)
+        out = np.zeros(q.shape[:-1] + (2, self.n))
+        out[..., 0, :na] = row @ (fxa[..., None] * self.phi_alpha)
+        out[..., 0, na:nt] = row @ (fxe[..., None] * self.phi_epsilon)
+        out[..., 1, :na] = row @ (fya[..., None] * self.phi_alpha)
+        out[..., 1, na:nt] = row @ (fye[..., None] * self.phi_epsilon)
         return out
 
     @property
@@ -480,10 +487,11 @@ class Model:
         out -= ps.T @ ((mp * d * (p.x * np.cos(p.psi) + p.y * np.sin(p.psi)))[:, None] * ps)
         return out
 
-    def load_forces(self, q, theta: float, t: float) -> np.ndarray:
+    def load_forces(self, q, theta, t) -> np.ndarray:
         """Generalised forces (n+1,) of gravity and the external loads at (q, theta, t), hub row first
         (:func:`samtb.model.loads.generalised_forces`; docs/model.md §3.9): they join the right-hand side,
-        ``M a + h = (tau, 0) + Q``."""
+        ``M a + h = (tau, 0) + Q``. Batched as that function: ``q`` (..., n) with ``theta`` [rad] and ``t`` [s]
+        scalars or arrays broadcastable to its batch axes give (..., n+1)."""
         from samtb.model.loads import generalised_forces
 
         terms = generalised_forces(self, q, theta, t)

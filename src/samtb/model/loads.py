@@ -154,10 +154,22 @@ class Loads:
             return np.zeros((0, 2))
         return np.ascontiguousarray(np.column_stack(tab), dtype=float)
 
-    def factors(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(factor, d factor/dt) of every load of :data:`TABLE_NAMES` at time ``t`` [s]."""
-        out = np.array([table_factor(self.table_array(name), t) for name in TABLE_NAMES])
-        return out[:, 0], out[:, 1]
+    def factors(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(factor, d factor/dt) of every load of :data:`TABLE_NAMES` at time ``t`` [s]: shape (4,), or
+        (4,) + t.shape for an array of times (the scalar :func:`table_factor` at each time, one load's table
+        at a time; a load without a table has factor 1, slope 0 at every time)."""
+        if np.ndim(t) == 0:
+            out = np.array([table_factor(self.table_array(name), t) for name in TABLE_NAMES])
+            return out[:, 0], out[:, 1]
+        times = np.asarray(t, float)
+        fac = np.ones((len(TABLE_NAMES),) + times.shape)
+        rate = np.zeros_like(fac)
+        for k, name in enumerate(TABLE_NAMES):
+            table = self.table_array(name)
+            if table.shape[0]:
+                pairs = np.array([table_factor(table, ti) for ti in times.ravel().tolist()]).reshape(times.shape + (2,))
+                fac[k], rate[k] = pairs[..., 0], pairs[..., 1]
+        return fac, rate
 
 
 def table_factor(table, t):
@@ -197,7 +209,7 @@ def beam_mass_points(model, kin) -> MassPoints:
     adds their gravity itself."""
     m = model.node_mass.size
     x0 = model.hub.radius + model.beam.length * model.quadrature.xi
-    return MassPoints(kin.x[:m], kin.y[:m], kin.jx, kin.jy, model.node_mass, x0)
+    return MassPoints(kin.x[..., :m], kin.y[..., :m], kin.jx, kin.jy, model.node_mass, x0)
 
 
 def psi_tip_row(model) -> np.ndarray:
@@ -222,57 +234,96 @@ def _rotate(c, s, fx, fy):
     return c * fx - s * fy, s * fx + c * fy
 
 
+def _cos_sin(angle):
+    """(cos, sin) of an angle [rad] or an array of them (math's for one angle: the one-state arithmetic as it was)."""
+    if np.ndim(angle) == 0:
+        return math.cos(angle), math.sin(angle)
+    return np.cos(angle), np.sin(angle)
+
+
+def _col(v):
+    """``v`` with a trailing axis when it carries batch axes (to scale the rows of a (..., p) array by it)."""
+    return v[..., None] if np.ndim(v) else v
+
+
+def _dot(a, b):
+    """a . b over the last axis, batch axes leading (one state: the plain product)."""
+    if np.ndim(b) == 1:
+        return a @ b
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _tvec(jac, v):
+    """J^T v for J (..., k, n), v (..., k): (..., n), batch axes leading (one state: the plain product)."""
+    if jac.ndim == 2 and np.ndim(v) == 1:
+        return jac.T @ v
+    return (v[..., None, :] @ jac)[..., 0, :]
+
+
 class LoadTerms(NamedTuple):
     """What :func:`generalised_forces` returns.
 
     gravity, explicit : generalised forces (n+1,) [N m on theta, N or N m on q] of gravity and of the
         explicit loads; resultant : (Fx, Fy, M) [N, N, N m] of all loads on the beam, floating frame, moment
         about the root point (r0, 0); potential : V [J]; potential_rate : dV/dt at fixed state [W].
+        For a batch of states each field has the batch axes leading: (..., n+1), (..., 3), (...,) arrays
+        (one state: floats for the potential and its rate).
     """
 
     gravity: np.ndarray
     explicit: np.ndarray
     resultant: np.ndarray
-    potential: float
-    potential_rate: float
+    potential: float | np.ndarray
+    potential_rate: float | np.ndarray
 
 
 def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None = None) -> LoadTerms:
     """Generalised forces of ``model.loads`` at the state (q, theta) and time t (module docstring).
 
-    The numpy source; :func:`samtb.solve.kernels._external` is the compiled twin."""
+    ``q`` (..., n) may carry leading batch axes (e.g. all the samples of a run at once), ``theta`` [rad] and
+    ``t`` [s] scalars or arrays broadcastable to the batch shape; every field of the :class:`LoadTerms` then
+    carries the batch axes (each state's numbers are the one-state call's, to round-off). ``kin`` (and
+    ``points``), when given, are those of ``q`` (:meth:`Model.kinematics`, :func:`beam_mass_points`).
+
+    The numpy source; :func:`samtb.solve.kernels._external` is the compiled twin (one state)."""
     loads = model.loads
     n, nt = model.n, model.n_translational
+    q = np.asarray(q, float)
+    batch = np.broadcast_shapes(q.shape[:-1], np.shape(theta), np.shape(t))
+    if batch:
+        q = np.broadcast_to(q, batch + (n,))
+        theta = np.broadcast_to(np.asarray(theta, float), batch)
+        t = np.broadcast_to(np.asarray(t, float), batch)
     if kin is None:
         kin = model.kinematics(q, np.zeros_like(q))
     if points is None:
         points = beam_mass_points(model, kin)
     fac, rate = loads.factors(t)
-    c, s = math.cos(theta), math.sin(theta)
+    c, s = _cos_sin(theta)
     r0 = model.hub.radius
-    grav = np.zeros(n + 1)
-    expl = np.zeros(n + 1)
-    res = np.zeros(3)
+    grav = np.zeros(batch + (n + 1,))
+    expl = np.zeros(batch + (n + 1,))
+    res = np.zeros(batch + (3,))
     # gravity on the mass points, g_f = R(theta)^T g
     gx, gy = loads.gravity
     gfx, gfy = c * gx + s * gy, -s * gx + c * gy
-    mx, my = points.mass * gfx, points.mass * gfy
-    grav[1 : nt + 1] = points.jx.T @ mx + points.jy.T @ my
-    grav[0] = points.x @ my - points.y @ mx
-    v1 = -(points.x @ mx + points.y @ my) + gx * (points.mass @ points.x0)   # V at factor 1, datum: undeformed, theta 0
-    sums = np.array([mx.sum(), my.sum(), (points.x - r0) @ my - points.y @ mx])
+    mx, my = points.mass * _col(gfx), points.mass * _col(gfy)
+    grav[..., 1 : nt + 1] = _tvec(points.jx, mx) + _tvec(points.jy, my)
+    grav[..., 0] = _dot(points.x, my) - _dot(points.y, mx)
+    v1 = -(_dot(points.x, mx) + _dot(points.y, my)) + gx * (points.mass @ points.x0)   # V at factor 1, datum: undeformed, theta 0
+    sums = np.stack([mx.sum(axis=-1), my.sum(axis=-1), _dot(points.x - r0, my) - _dot(points.y, mx)], axis=-1)
     if model.point_masses and (gx != 0.0 or gy != 0.0):
         pg, psums, pv1 = _point_mass_gravity(model, q, gx, gfx, gfy)
         grav += pg
         sums += psums
         v1 += pv1
-    grav *= fac[0]
-    res += fac[0] * sums
+    grav *= _col(fac[0])
+    res += _col(fac[0]) * sums
     # tip force and moment
-    xl, yl = kin.x[-1], kin.y[-1]
+    xl, yl = kin.x[..., -1], kin.y[..., -1]
     f1, f2 = fac[1] * loads.tip_force[0], fac[1] * loads.tip_force[1]
     moment = fac[2] * loads.tip_moment
-    if f1 != 0.0 or f2 != 0.0 or moment != 0.0:
+    if np.any(f1 != 0.0) or np.any(f2 != 0.0) or np.any(moment != 0.0):
         jt = model.tip_jacobian(q)
         prow = psi_tip_row(model)
         frame = loads.tip_force_frame
@@ -281,21 +332,24 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
         elif frame == "floating":
             ffx, ffy = f1, f2
         else:
-            psi = float(prow @ q)
-            ffx, ffy = _rotate(math.cos(psi), math.sin(psi), f1, f2)
-        expl[1:] += jt.T @ np.array([ffx, ffy]) + moment * prow
-        expl[0] += xl * ffy - yl * ffx + moment
-        res += np.array([ffx, ffy, (xl - r0) * ffy - yl * ffx + moment])
+            ffx, ffy = _rotate(*_cos_sin(q @ prow), f1, f2)    # psi(l) of each state
+        expl[..., 1:] += _tvec(jt, np.stack([ffx, ffy], axis=-1)) + _col(moment) * prow
+        expl[..., 0] += xl * ffy - yl * ffx + moment
+        res += np.stack(np.broadcast_arrays(ffx, ffy, (xl - r0) * ffy - yl * ffx + moment), axis=-1)
     # distributed force, floating frame, on the quadrature nodes (weights w l)
     q1, q2 = fac[3] * loads.distributed_force[0], fac[3] * loads.distributed_force[1]
-    if q1 != 0.0 or q2 != 0.0:
+    if np.any(q1 != 0.0) or np.any(q2 != 0.0):
         wl = model.quadrature.weights * model.beam.length
         m = wl.size
-        x, y = kin.x[:m], kin.y[:m]
-        expl[1 : nt + 1] += kin.jx.T @ (q1 * wl) + kin.jy.T @ (q2 * wl)
-        expl[0] += (x @ wl) * q2 - (y @ wl) * q1
-        res += np.array([q1 * wl.sum(), q2 * wl.sum(), ((x - r0) @ wl) * q2 - (y @ wl) * q1])
-    return LoadTerms(grav, expl, res, float(fac[0] * v1), float(rate[0] * v1))
+        x, y = kin.x[..., :m], kin.y[..., :m]
+        expl[..., 1 : nt + 1] += _tvec(kin.jx, _col(q1) * wl) + _tvec(kin.jy, _col(q2) * wl)
+        expl[..., 0] += (x @ wl) * q2 - (y @ wl) * q1
+        res += np.stack(np.broadcast_arrays(q1 * wl.sum(), q2 * wl.sum(), ((x - r0) @ wl) * q2 - (y @ wl) * q1),
+                        axis=-1)
+    potential, potential_rate = fac[0] * v1, rate[0] * v1
+    if not batch:
+        potential, potential_rate = float(potential), float(potential_rate)
+    return LoadTerms(grav, expl, res, potential, potential_rate)
 
 
 def point_mass_centres_at_rest(model) -> np.ndarray:
@@ -308,7 +362,7 @@ def point_mass_centres_at_rest(model) -> np.ndarray:
 
 def _point_mass_gravity(model, q, gx, gfx, gfy):
     r"""Gravity on the point masses (docs/model.md §3.8, §3.9), at factor 1: (forces (n+1,), (Fx, Fy, M) on the
-    beam about the root point, V_p).
+    beam about the root point, V_p), batch axes of ``q`` (and ``gfx``, ``gfy``) leading.
 
     With the centres :math:`c_p` and their Jacobians :math:`\partial c_p/\partial q` (n columns, the section
     rotation's condensed coordinates included: :meth:`Model.point_mass_kinematics`),
@@ -317,13 +371,13 @@ def _point_mass_gravity(model, q, gx, gfx, gfy):
     :math:`Q_\theta = \sum m_p(x_pg_{f,y} - y_pg_{f,x})`."""
     pk = model.point_mass_kinematics(q)
     mp = np.array([p.mass for p in model.point_masses], float)
-    mx, my = mp * gfx, mp * gfy
-    grav = np.zeros(model.n + 1)
-    grav[1:] = pk.jx.T @ mx + pk.jy.T @ my
-    grav[0] = pk.x @ my - pk.y @ mx
-    sums = np.array([mx.sum(), my.sum(), (pk.x - model.hub.radius) @ my - pk.y @ mx])
-    v1 = -(pk.x @ mx + pk.y @ my) + gx * (mp @ point_mass_centres_at_rest(model))
-    return grav, sums, float(v1)
+    mx, my = mp * _col(gfx), mp * _col(gfy)
+    grav = np.zeros(q.shape[:-1] + (model.n + 1,))
+    grav[..., 1:] = _tvec(pk.jx, mx) + _tvec(pk.jy, my)
+    grav[..., 0] = _dot(pk.x, my) - _dot(pk.y, mx)
+    sums = np.stack([mx.sum(axis=-1), my.sum(axis=-1), _dot(pk.x - model.hub.radius, my) - _dot(pk.y, mx)], axis=-1)
+    v1 = -(_dot(pk.x, mx) + _dot(pk.y, my)) + gx * (mp @ point_mass_centres_at_rest(model))
+    return grav, sums, v1
 
 
 def load_stiffness(model, q, theta, t) -> np.ndarray:
