@@ -151,3 +151,32 @@ def test_check_residual_with_loads_equals_the_state_by_state_form():
     assert small.loads.active and small.point_masses
     assert np.max(np.abs(r - ref)) <= 1e-12 * np.max(np.abs(ref))
     np.testing.assert_array_equal(mass_qq, mass[:, 1:, 1:])
+
+
+def test_auto_checked_error_same_on_both_paths(monkeypatch):
+    """``modes = "auto"`` on examples/robot_arm.toml: the check's ``modes_checked_error`` by the numpy path (the
+    batched load forces) equals the compiled path's (:func:`samtb.solve.kernels.embedded_residuals`, which
+    evaluates the loads by the compiled twin, one state at a time) to 1e-9 relative (the tolerance of
+    tests/analysis/test_aposteriori_fast.py). Measured: numpy 1.3763056445794e-06, compiled 1.3763056443770e-06
+    (1.5e-10 apart); before the loads batched, main's numpy path gave 1.3763056445756e-06 and its compiled one
+    the same 1.3763056443770e-06."""
+    from samtb import api
+    from samtb.analysis import aposteriori as ap
+    from samtb.io.case import case_from_dict
+    from samtb.solve import kernels
+
+    from tests.conftest import EXAMPLES, load_example
+
+    if not kernels.HAVE_NUMBA:
+        pytest.skip("the compiled path needs numba")
+    data = copy.deepcopy(load_example("robot_arm.toml"))
+    data["model"]["modes"] = "auto"
+    case = case_from_dict(data, base_dir=EXAMPLES)
+    errors = {}
+    for name, compiled in (("numpy", False), ("compiled", True)):
+        monkeypatch.setattr(ap, "_compiled_ready", lambda result, samples, flag=compiled: flag)
+        result = api.simulate(case)
+        errors[name] = result.metadata["modes_checked_error"]
+    assert result.model.options.modes == 3
+    assert 0.0 < errors["numpy"] < 1e-4
+    assert errors["numpy"] == pytest.approx(errors["compiled"], rel=1e-9, abs=0.0)

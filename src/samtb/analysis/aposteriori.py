@@ -280,9 +280,12 @@ _KERNELS = ("embedded_residuals", "newmark")
 #: the load costs ~50 ms once (35 ms embedded_residuals, 13 ms newmark), the numpy path ~60 us a sample more
 #: than the compiled one (fgm_wedge at 5 modes: 83 ms against 31 ms on 1001 samples, under load)
 BREAK_EVEN_SAMPLES = 800
-#: a sample of a model with loads counts this many: the numpy path's load forces are one Python call a state
-#: (robot_arm at 3 modes: 60 ms against 9 ms on 143 samples)
-LOADED_WEIGHT = 7
+#: a sample of a model with loads counts this many: the numpy path's extra cost a sample with loads over that
+#: without. 1 since the load forces batch (one call a model): robot_arm at 3 modes, numpy against compiled on
+#: 143 samples, 25.7 ms against 8.8 ms with its loads (118 us a sample more), 19.8 ms against 6.6 ms without
+#: them (93 us), fgm_wedge at 5 modes 209 ms against 62 ms on 1001 samples (147 us), one process, under load;
+#: it was 7 while they took one Python call a state (63 ms against 9 ms on robot_arm, 377 us a sample more)
+LOADED_WEIGHT = 1
 #: the one-off cost [s] of loading the check's kernels from numba's cache (above); a process whose numpy checks
 #: have taken this long in all loads them for the next (the rent-or-buy rule: at most twice the cheaper of
 #: the two for any number of checks, e.g. a sweep of short runs)
