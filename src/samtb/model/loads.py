@@ -234,28 +234,40 @@ def _rotate(c, s, fx, fy):
     return c * fx - s * fy, s * fx + c * fy
 
 
-def _cos_sin(angle):
+def _cos_sin(angle, batched):
     """(cos, sin) of an angle [rad] or an array of them (math's for one angle: the one-state arithmetic as it was)."""
-    if np.ndim(angle) == 0:
-        return math.cos(angle), math.sin(angle)
-    return np.cos(angle), np.sin(angle)
+    if batched:
+        return np.cos(angle), np.sin(angle)
+    return math.cos(angle), math.sin(angle)
 
 
-def _col(v):
-    """``v`` with a trailing axis when it carries batch axes (to scale the rows of a (..., p) array by it)."""
-    return v[..., None] if np.ndim(v) else v
+def _col(v, batched):
+    """``v`` with a trailing axis over a batch (to scale the rows of a (..., p) array by it); one state: ``v``."""
+    return v[..., None] if batched else v
 
 
 def _dot(a, b):
     """a . b over the last axis, batch axes leading (one state: the plain product)."""
-    if np.ndim(b) == 1:
+    if b.ndim == 1:
         return a @ b
     return np.einsum("...i,...i->...", a, b)
 
 
+def _stack(values, batched):
+    """The values as the last axis: (k,) for one state (``np.array``, the cheaper call), (..., k) for a batch."""
+    if not batched:
+        return np.array(values)
+    return np.stack(np.broadcast_arrays(*values), axis=-1)
+
+
+def _nonzero(value, batched):
+    """Whether ``value`` (a number, or an array over the batch) is nonzero anywhere."""
+    return bool(np.any(value != 0.0)) if batched else value != 0.0
+
+
 def _tvec(jac, v):
     """J^T v for J (..., k, n), v (..., k): (..., n), batch axes leading (one state: the plain product)."""
-    if jac.ndim == 2 and np.ndim(v) == 1:
+    if jac.ndim == 2 and v.ndim == 1:
         return jac.T @ v
     return (v[..., None, :] @ jac)[..., 0, :]
 
@@ -289,7 +301,9 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
     loads = model.loads
     n, nt = model.n, model.n_translational
     q = np.asarray(q, float)
-    batch = np.broadcast_shapes(q.shape[:-1], np.shape(theta), np.shape(t))
+    # one state (the engine's call a step) skips the broadcasting's cost
+    one = q.ndim == 1 and np.ndim(theta) == 0 and np.ndim(t) == 0
+    batch = () if one else np.broadcast_shapes(q.shape[:-1], np.shape(theta), np.shape(t))
     if batch:
         q = np.broadcast_to(q, batch + (n,))
         theta = np.broadcast_to(np.asarray(theta, float), batch)
@@ -299,7 +313,7 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
     if points is None:
         points = beam_mass_points(model, kin)
     fac, rate = loads.factors(t)
-    c, s = _cos_sin(theta)
+    c, s = _cos_sin(theta, batch)
     r0 = model.hub.radius
     grav = np.zeros(batch + (n + 1,))
     expl = np.zeros(batch + (n + 1,))
@@ -307,23 +321,23 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
     # gravity on the mass points, g_f = R(theta)^T g
     gx, gy = loads.gravity
     gfx, gfy = c * gx + s * gy, -s * gx + c * gy
-    mx, my = points.mass * _col(gfx), points.mass * _col(gfy)
+    mx, my = points.mass * _col(gfx, batch), points.mass * _col(gfy, batch)
     grav[..., 1 : nt + 1] = _tvec(points.jx, mx) + _tvec(points.jy, my)
     grav[..., 0] = _dot(points.x, my) - _dot(points.y, mx)
     v1 = -(_dot(points.x, mx) + _dot(points.y, my)) + gx * (points.mass @ points.x0)   # V at factor 1, datum: undeformed, theta 0
-    sums = np.stack([mx.sum(axis=-1), my.sum(axis=-1), _dot(points.x - r0, my) - _dot(points.y, mx)], axis=-1)
+    sums = _stack([mx.sum(axis=-1), my.sum(axis=-1), _dot(points.x - r0, my) - _dot(points.y, mx)], batch)
     if model.point_masses and (gx != 0.0 or gy != 0.0):
         pg, psums, pv1 = _point_mass_gravity(model, q, gx, gfx, gfy)
         grav += pg
         sums += psums
         v1 += pv1
-    grav *= _col(fac[0])
-    res += _col(fac[0]) * sums
+    grav *= _col(fac[0], batch)
+    res += _col(fac[0], batch) * sums
     # tip force and moment
     xl, yl = kin.x[..., -1], kin.y[..., -1]
     f1, f2 = fac[1] * loads.tip_force[0], fac[1] * loads.tip_force[1]
     moment = fac[2] * loads.tip_moment
-    if np.any(f1 != 0.0) or np.any(f2 != 0.0) or np.any(moment != 0.0):
+    if _nonzero(f1, batch) or _nonzero(f2, batch) or _nonzero(moment, batch):
         jt = model.tip_jacobian(q)
         prow = psi_tip_row(model)
         frame = loads.tip_force_frame
@@ -332,20 +346,19 @@ def generalised_forces(model, q, theta, t, kin=None, points: MassPoints | None =
         elif frame == "floating":
             ffx, ffy = f1, f2
         else:
-            ffx, ffy = _rotate(*_cos_sin(q @ prow), f1, f2)    # psi(l) of each state
-        expl[..., 1:] += _tvec(jt, np.stack([ffx, ffy], axis=-1)) + _col(moment) * prow
+            ffx, ffy = _rotate(*_cos_sin(q @ prow, batch), f1, f2)    # psi(l) of each state
+        expl[..., 1:] += _tvec(jt, _stack([ffx, ffy], batch)) + _col(moment, batch) * prow
         expl[..., 0] += xl * ffy - yl * ffx + moment
-        res += np.stack(np.broadcast_arrays(ffx, ffy, (xl - r0) * ffy - yl * ffx + moment), axis=-1)
+        res += _stack([ffx, ffy, (xl - r0) * ffy - yl * ffx + moment], batch)
     # distributed force, floating frame, on the quadrature nodes (weights w l)
     q1, q2 = fac[3] * loads.distributed_force[0], fac[3] * loads.distributed_force[1]
-    if np.any(q1 != 0.0) or np.any(q2 != 0.0):
+    if _nonzero(q1, batch) or _nonzero(q2, batch):
         wl = model.quadrature.weights * model.beam.length
         m = wl.size
         x, y = kin.x[..., :m], kin.y[..., :m]
-        expl[..., 1 : nt + 1] += _tvec(kin.jx, _col(q1) * wl) + _tvec(kin.jy, _col(q2) * wl)
+        expl[..., 1 : nt + 1] += _tvec(kin.jx, _col(q1, batch) * wl) + _tvec(kin.jy, _col(q2, batch) * wl)
         expl[..., 0] += (x @ wl) * q2 - (y @ wl) * q1
-        res += np.stack(np.broadcast_arrays(q1 * wl.sum(), q2 * wl.sum(), ((x - r0) @ wl) * q2 - (y @ wl) * q1),
-                        axis=-1)
+        res += _stack([q1 * wl.sum(), q2 * wl.sum(), ((x - r0) @ wl) * q2 - (y @ wl) * q1], batch)
     potential, potential_rate = fac[0] * v1, rate[0] * v1
     if not batch:
         potential, potential_rate = float(potential), float(potential_rate)
@@ -371,11 +384,11 @@ def _point_mass_gravity(model, q, gx, gfx, gfy):
     :math:`Q_\theta = \sum m_p(x_pg_{f,y} - y_pg_{f,x})`."""
     pk = model.point_mass_kinematics(q)
     mp = np.array([p.mass for p in model.point_masses], float)
-    mx, my = mp * _col(gfx), mp * _col(gfy)
+    mx, my = mp * _col(gfx, q.ndim > 1), mp * _col(gfy, q.ndim > 1)
     grav = np.zeros(q.shape[:-1] + (model.n + 1,))
     grav[..., 1:] = _tvec(pk.jx, mx) + _tvec(pk.jy, my)
     grav[..., 0] = _dot(pk.x, my) - _dot(pk.y, mx)
-    sums = np.stack([mx.sum(axis=-1), my.sum(axis=-1), _dot(pk.x - model.hub.radius, my) - _dot(pk.y, mx)], axis=-1)
+    sums = _stack([mx.sum(axis=-1), my.sum(axis=-1), _dot(pk.x - model.hub.radius, my) - _dot(pk.y, mx)], q.ndim > 1)
     v1 = -(_dot(pk.x, mx) + _dot(pk.y, my)) + gx * (mp @ point_mass_centres_at_rest(model))
     return grav, sums, v1
 
