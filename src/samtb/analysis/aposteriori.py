@@ -122,10 +122,19 @@ def embed(small, large) -> np.ndarray:
 
 def _perturbation_loop(mass, damping, stiffness, force, t, rate=None, substeps: int = 1) -> np.ndarray:
     r"""The source of :func:`_perturbation` (the same arguments and result; ``rate`` (S, n) the force's time
-    derivative at the samples, read only with substeps): one step after the other, a linear solve per step."""
+    derivative at the samples, read only with substeps): one step after the other, a linear solve per step.
+
+    Each step (length h) forms Newmark's predictor :math:`p = c_m x + c_v\dot x + c_a\ddot x`
+    (:math:`c_m = 1/(\beta h^2)`, :math:`c_v = 1/(\beta h)`, :math:`c_a = 1/(2\beta) - 1`), solves
+    :math:`(K + \tfrac{\gamma}{\beta h}D + c_mM)x_{new} = f + Mp + D(\tfrac{\gamma}{\beta h}x
+    + (\tfrac\gamma\beta - 1)\dot x + h(\tfrac{\gamma}{2\beta} - 1)\ddot x)`, and then
+    :math:`\ddot x_{new} = c_m(x_{new} - x) - c_v\dot x - c_a\ddot x = c_mx_{new} - p`,
+    :math:`\dot x_{new} = \dot x + h((1-\gamma)\ddot x + \gamma\ddot x_{new})` (Hughes 1987 §9.1). Per
+    interval its substeps' matrices (M, K linear in between) and forces (the cubic Hermite of the ends' f and
+    rate) are formed at once: the loop holds only what depends on the previous step."""
     g = NEWMARK_GAMMA
     b = 0.25 * (g + 0.5) ** 2
-    n = force.shape[1]
+    count, n = force.shape
     damped = damping is not None
     d_mat = np.asarray(damping) if damped else None
     rate = np.zeros_like(force) if rate is None else rate
@@ -133,28 +142,36 @@ def _perturbation_loop(mass, damping, stiffness, force, t, rate=None, substeps: 
     x = _solve(stiffness[0], force[0])
     xd, xdd = np.zeros(n), np.zeros(n)
     out[0] = x
-    for i in range(1, t.size):
-        span = float(t[i] - t[i - 1])
-        h = span / substeps
-        c_m, c_v, c_a = 1.0 / (b * h * h), 1.0 / (b * h), 0.5 / b - 1.0      # Newmark's predictor weights
-        # M and K linear over the interval, f the cubic Hermite of (f, rate) at both ends
+    if count < 2:
+        return out
+    s = np.arange(1, substeps + 1) / substeps
+    # the cubic Hermite weights of (f, H f', f, H f') at both ends, at each substep's end s (the same every interval)
+    hermite = np.stack([(1.0 + 2.0 * s) * (1.0 - s) ** 2, s * (1.0 - s) ** 2, s * s * (3.0 - 2.0 * s),
+                        -s * s * (1.0 - s)], axis=1)
+    span = np.diff(t)
+    forcing = hermite @ np.stack([force[:-1], span[:, None] * rate[:-1], force[1:], span[:, None] * rate[1:]], axis=1)
+    along = s[:, None, None]
+    c_a = 0.5 / b - 1.0
+    for i in range(1, count):
+        h = float(span[i - 1]) / substeps
+        c_m, c_v = 1.0 / (b * h * h), 1.0 / (b * h)      # Newmark's predictor weights
         m0, dm = mass[i - 1], mass[i] - mass[i - 1]
         a0 = stiffness[i - 1] + c_m * m0
-        da = stiffness[i] - stiffness[i - 1] + c_m * dm
         if damped:
             a0 = a0 + g / (b * h) * d_mat
-        ends = np.stack([force[i - 1], span * rate[i - 1], force[i], span * rate[i]])
-        for j in range(1, substeps + 1):
-            s = j / substeps
-            hermite = np.array([(1.0 + 2.0 * s) * (1.0 - s) ** 2, s * (1.0 - s) ** 2, s * s * (3.0 - 2.0 * s),
-                                -s * s * (1.0 - s)])
-            rhs = hermite @ ends + (m0 + s * dm) @ (c_m * x + c_v * xd + c_a * xdd)
+            d_x, d_v, d_a = g / (b * h), g / b - 1.0, h * (0.5 * g / b - 1.0)
+        steps_a = a0 + along * (stiffness[i] - stiffness[i - 1] + c_m * dm)
+        steps_m = m0 + along * dm
+        f = forcing[i - 1]
+        for j in range(substeps):
+            p = c_m * x + c_v * xd + c_a * xdd
+            rhs = f[j] + steps_m[j] @ p
             if damped:
-                rhs += d_mat @ (g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd)
-            x_new = _solve(a0 + s * da, rhs)
-            xdd_new = c_m * (x_new - x) - c_v * xd - c_a * xdd
+                rhs += d_mat @ (d_x * x + d_v * xd + d_a * xdd)
+            x = _solve(steps_a[j], rhs)
+            xdd_new = c_m * x - p
             xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
-            x, xdd = x_new, xdd_new
+            xdd = xdd_new
         out[i] = x
     return out
 

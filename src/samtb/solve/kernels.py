@@ -1135,7 +1135,9 @@ def newmark(mass, damping, stiffness, force, rate, t, x0, gamma, beta, substeps)
             + h\left(\frac{\gamma}{2\beta} - 1\right)\ddot x\right),
 
     :math:`M = (1-s)M_{i-1} + sM_i`, :math:`K` likewise, :math:`f` the cubic Hermite interpolant of the samples'
-    ``force`` and ``rate`` (:math:`\dot f`) (LU with pivoting: :math:`K` need not be symmetric). ``mass``,
+    ``force`` and ``rate`` (:math:`\dot f`) (LU with pivoting: :math:`K` need not be symmetric), and then
+    :math:`\ddot x_{new} = c_m x_{new} - p` with the predictor
+    :math:`p = x/(\beta h^2) + \dot x/(\beta h) + (1/(2\beta) - 1)\ddot x` as the source does. ``mass``,
     ``stiffness``: (S, n, n); ``damping`` (n, n), zeros when undamped; ``force``, ``rate`` (S, n). Returns x at
     the samples (S, n).
     """
@@ -1159,12 +1161,12 @@ def newmark(mass, damping, stiffness, force, rate, t, x0, gamma, beta, substeps)
             s = j / substeps
             f = ((1.0 + 2.0 * s) * (1.0 - s) ** 2 * force[i - 1] + s * (1.0 - s) ** 2 * (span * rate[i - 1])
                  + s * s * (3.0 - 2.0 * s) * force[i] - s * s * (1.0 - s) * (span * rate[i]))
-            rhs = (f + np.ascontiguousarray(m0 + s * dm) @ (c_m * x + c_v * xd + c_a * xdd)
+            p = c_m * x + c_v * xd + c_a * xdd          # Newmark's predictor
+            rhs = (f + np.ascontiguousarray(m0 + s * dm) @ p
                    + damping @ (g / (b * h) * x + (g / b - 1.0) * xd + h * (0.5 * g / b - 1.0) * xdd))
-            x_new = np.linalg.solve(a0 + s * da, rhs)
-            xdd_new = c_m * (x_new - x) - c_v * xd - c_a * xdd
+            x = np.linalg.solve(a0 + s * da, rhs)
+            xdd_new = c_m * x - p
             xd = xd + h * ((1.0 - g) * xdd + g * xdd_new)
-            x = x_new
             xdd = xdd_new
         out[i] = x
     return out
