@@ -70,6 +70,7 @@ rotary inertia and shear)]``; the hub angle is separate.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -200,6 +201,10 @@ class PointMassKinematics:
     psi_dot: np.ndarray
 
 
+#: :meth:`Model.cumulate` takes the block form from this many elements of the axial rule on
+BLOCKED_ELEMENTS = 12
+
+
 @dataclass(frozen=True, eq=False)
 class Model:
     """A discretised hub–beam system; build it with :func:`build_model`.
@@ -287,7 +292,7 @@ class Model:
         g[..., 4 + na : 4 + nt] = fxe[..., None] * pe
         g[..., 4 + nt : 4 + nt + na] = fya[..., None] * pa
         g[..., 4 + nt + na :] = fye[..., None] * pe
-        ig = self.cumulative @ g
+        ig = self.cumulate(g)
         jx = ig[..., :m, 4 : 4 + nt]
         jy = ig[..., :m, 4 + nt :]
         qt = qd[..., :nt, None]
@@ -295,6 +300,45 @@ class Model:
             x=self.hub.radius + ig[..., 0], y=ig[..., 1], jx=jx, jy=jy,
             xd=(jx @ qt)[..., 0], yd=(jy @ qt)[..., 0], xc=ig[..., :m, 2], yc=ig[..., :m, 3],
         )
+
+    @cached_property
+    def cumulative_blocks(self) -> tuple[np.ndarray, np.ndarray]:
+        """(blocks (E, p, p), weights (E, p)) of the block lower-triangular :attr:`cumulative` (m = E p nodes, p
+        per element, :func:`samtb.model.quadrature.gauss_elements`): the integral up to a node of element e is
+        its element's ``blocks[e]`` row plus the whole integrals ``weights[e'] @ g`` of the elements before; the
+        tip row is the sum of them all. The compiled kernels and :meth:`cumulate` take it in this form."""
+        pts = self.options.quadrature_points
+        cum = self.cumulative
+        # the elements of the rule actually built: a property table adds its stations as breaks (docs/model.md §4.1)
+        e = cum.shape[1] // pts
+        blocks = np.stack([cum[i * pts : (i + 1) * pts, i * pts : (i + 1) * pts] for i in range(e)])
+        return np.ascontiguousarray(blocks), np.ascontiguousarray(cum[-1].reshape(e, pts))
+
+    def cumulate(self, g: np.ndarray) -> np.ndarray:
+        """``cumulative @ g`` (g (..., m, k), leading batch axes): the cumulative integrals at the nodes and the
+        tip, (..., m + 1, k).
+
+        A rule of many elements (a property table's stations, :data:`BLOCKED_ELEMENTS` or more) takes the
+        block form (:attr:`cumulative_blocks`: one (p x p) product per element and a running sum over the
+        elements, as the compiled kernels do), where the dense product would spend (E - 1)/E of its flops on
+        zeros (examples/nrel5mw_blade.toml: 51 elements, 1428 nodes, 10 times faster a state); a few elements
+        take the dense product, cheaper in numpy's calls. The two agree to round-off
+        (tests/model/test_cumulate.py)."""
+        blocks, weights = self.cumulative_blocks
+        e, pts = weights.shape
+        if e < BLOCKED_ELEMENTS:
+            return self.cumulative @ g
+        k = g.shape[-1]
+        batch = g.shape[:-2]
+        ge = g.reshape(batch + (e, pts, k))
+        local = blocks @ ge                                      # (..., E, p, k): within each element
+        running = np.cumsum((weights[:, None, :] @ ge)[..., 0, :], axis=-2)   # through each element
+        out = np.empty(batch + (e * pts + 1, k))
+        out[..., :pts, :] = local[..., 0, :, :]
+        out[..., pts : e * pts, :] = (local[..., 1:, :, :] + running[..., :-1, None, :]).reshape(
+            batch + ((e - 1) * pts, k))
+        out[..., -1, :] = running[..., -1, :]
+        return out
 
     def tip_jacobian(self, q: np.ndarray) -> np.ndarray:
         """d(x, y)(l)/dq, shape (2, n): the generalised force of a tip load F is ``J^T F``.

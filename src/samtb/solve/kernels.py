@@ -231,12 +231,7 @@ def pack(model: Model, motion, max_slope: float = math.pi, *, strict: bool = Tru
     c = np.ascontiguousarray
     # The cumulative operator is block lower triangular: a dense product wastes (elements - 1)/elements
     # of its flops. Keep the diagonal blocks (E, p, p) and the element weights (E, p) instead.
-    pts = model.options.quadrature_points
-    cum = model.cumulative
-    # the elements of the rule actually built: a property table adds its stations as breaks (docs/model.md §4.1)
-    e = cum.shape[1] // pts
-    blocks = np.stack([cum[i * pts : (i + 1) * pts, i * pts : (i + 1) * pts] for i in range(e)])
-    weights = cum[-1].reshape(e, pts)
+    blocks, weights = model.cumulative_blocks
     loads = model.loads
     extra = {}
     if loads.active:
