@@ -101,8 +101,8 @@ def case_modes(case: Case) -> CaseModes:
 
 
 def _hub_samples(motion, duration: float):
-    """:func:`samtb.analysis.convergence.hub_samples` (the motion sampled in Python, ~2 ms), once per process
-    per (motion, duration): every ``simulate`` of an ``"auto"`` case needs them for its choice's cache key."""
+    """:func:`samtb.analysis.convergence.hub_samples`, once per process per (motion, duration): every ``simulate``
+    of an ``"auto"`` case needs them for its choice's cache key."""
     return _remembered(_SAMPLES, _digest((motion, float(duration))), lambda: hub_samples(motion, duration),
                        _MODEL_CACHE_SIZE)
 

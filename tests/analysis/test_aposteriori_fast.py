@@ -46,6 +46,7 @@ SAMPLES = 80
 def _case(example, modes):
     data = copy.deepcopy(load_example(example))
     data["model"]["modes"] = modes
+    data["model"].pop("accuracy", None)      # an example's accuracy is its automatic choice's
     return case_from_dict(data, base_dir=EXAMPLES)
 
 
@@ -190,3 +191,20 @@ def test_the_check_does_not_import_scipy_interpolate():
             "print('scipy.interpolate' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.strip()
     assert out == "False"
+
+
+def test_a_large_model_counts_its_size(monkeypatch):
+    """A sample of the NREL 5-MW blade's check (20 modes: 1428 nodes x 40 coordinates) counts its size over the
+    measured model's (fgm_wedge at 5 modes: weight 1), so its 72-sample check takes the compiled path when the
+    kernels are in the cache (measured: 1.5 s numpy, 0.17 s compiled), where the samples alone kept it on numpy;
+    the examples' small models still count 1 a sample."""
+    blade = api.model_of(_case("nrel5mw_blade.toml", 20))
+    assert ap.sample_weight(blade) == pytest.approx(1428 * 40 / (52 * 11))
+    assert ap.sample_weight(api.model_of(_case("fgm_wedge.toml", 5))) == 1.0
+    assert ap.sample_weight(api.model_of(_case("kane.toml", 5))) == 1.0
+    monkeypatch.setattr(ap, "_kernels_loaded", lambda: False)
+    monkeypatch.setattr(ap, "_NUMPY_SECONDS", [0.0])
+    result = SimpleNamespace(model=blade, stats=SimpleNamespace(method="Radau (compiled)", compile_time=1.0))
+    assert ap._compiled_ready(result, 72)
+    small = SimpleNamespace(model=api.model_of(_case("kane.toml", 5)), stats=result.stats)
+    assert not ap._compiled_ready(small, 72)

@@ -303,6 +303,21 @@ BREAK_EVEN_SAMPLES = 800
 #: them (93 us), fgm_wedge at 5 modes 209 ms against 62 ms on 1001 samples (147 us), one process, under load;
 #: it was 7 while they took one Python call a state (63 ms against 9 ms on robot_arm, 377 us a sample more)
 LOADED_WEIGHT = 1
+#: the run's model size (nodes x coordinates) at which BREAK_EVEN_SAMPLES was measured (fgm_wedge at 5 modes: 52 x 11)
+SAMPLE_WORK = 52 * 11
+
+
+def sample_weight(model) -> float:
+    """What one sample of the check of a run of ``model`` counts against :data:`BREAK_EVEN_SAMPLES`: the numpy
+    path's work a sample grows with the nodes of the axial rule times the coordinates (its kinematics integrate a
+    (nodes x 2n) integrand a state, the compiled twin's per-element products far cheaper), so a sample of a
+    model larger than the measured one's (:data:`SAMPLE_WORK`) counts in proportion: the NREL 5-MW blade at 20
+    modes (1428 nodes x 40) counts 100, its 72-sample check taking 1.5 s on the numpy path and 0.17 s compiled
+    (it ran numpy while the samples alone decided); times :data:`LOADED_WEIGHT` with loads."""
+    size = model.node_mass.size * model.n / SAMPLE_WORK
+    return max(1.0, size) * (LOADED_WEIGHT if model.loads.active else 1)
+
+
 #: the one-off cost [s] of loading the check's kernels from numba's cache (above); a process whose numpy checks
 #: have taken this long in all loads them for the next (the rent-or-buy rule: at most twice the cheaper of
 #: the two for any number of checks, e.g. a sweep of short runs)
@@ -325,7 +340,7 @@ def _compiled_ready(result, samples: int) -> bool:
     slower than the numpy path), and then: when the check's kernels (:data:`_KERNELS`:
     :func:`~samtb.solve.kernels.embedded_residuals`, :func:`~samtb.solve.kernels.newmark`) are loaded in this
     process already; else when the check is large enough to pay their one-off load (``samples``, each weighted
-    :data:`LOADED_WEIGHT` with loads, at least :data:`BREAK_EVEN_SAMPLES`), or the process's numpy checks have
+    by :func:`sample_weight`, at least :data:`BREAK_EVEN_SAMPLES`), or the process's numpy checks have
     taken :data:`KERNEL_LOAD_SECONDS` in all (a sweep of short runs), and they are in numba's on-disk cache,
     or the run itself compiled the engine (its ~40 s paid: the check's kernels add ~7 s and fill the cache).
     A check never compiles on a run that loaded the engine from the cache. (A cache index left by an older
@@ -340,7 +355,7 @@ def _compiled_ready(result, samples: int) -> bool:
         return False
     if _kernels_loaded():
         return True
-    weight = LOADED_WEIGHT if result.model.loads.active else 1
+    weight = sample_weight(result.model)
     if samples * weight < BREAK_EVEN_SAMPLES and _NUMPY_SECONDS[0] < KERNEL_LOAD_SECONDS:
         return False
     if stats.compile_time > 0.0:
