@@ -127,7 +127,9 @@ def sweep(count: int = 12) -> None:
             for modes in times:
                 out = subprocess.run([sys.executable, "-c", code % (str(Path(__file__).parent), example, count, modes,
                                                                      example)],
-                                     check=True, capture_output=True, text=True)
+                                     capture_output=True, text=True)
+                if out.returncode:
+                    raise SystemExit(f"{example} at {modes} modes failed:\n{out.stderr}")
                 times[modes].append(float(out.stdout.split()[-1]))
         auto, fixed = min(times["auto"]), min(times[given])
         print(f"| {example} | {auto:.3f} | {fixed:.3f} | {auto / fixed:.2f} |", flush=True)

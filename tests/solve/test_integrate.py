@@ -161,3 +161,14 @@ def test_compiled_engine_reports_divergence_like_scipy():
     assert errs[0].result.t.size == pytest.approx(errs[1].result.t.size, abs=2)
     with pytest.raises(ValueError, match="engine"):
         simulate_model(model, SpinUp(1.0, 1.0), 1.0, 0.1, engine="fortran")
+
+
+@pytest.mark.parametrize("engine", ["compiled", "scipy"])
+def test_output_grid_ends_at_the_duration(engine):
+    """A duration that is a whole number of output steps in decimals but not in binary: 35 steps of 0.01 s
+    make 0.35000000000000003 > 0.35. The grid ends at the duration itself (the engines refused a time past it,
+    "t_eval must be sorted and within [t0, t_end]": found by a sweep of durations over examples/nrel5mw_blade.toml)."""
+    model = build_model(kane_beam(), Hub(0.2), ModelOptions(modes=3))
+    r = simulate_model(model, SpinUp(4.0, 15.0), 0.35, 0.01, engine=engine)
+    assert r.t.size == 36 and r.t[-1] == 0.35
+    assert np.all(np.diff(r.t) > 0)

@@ -135,7 +135,7 @@ from scipy.interpolate import CubicSpline
 
 from samtb.common.errors import CaseError
 from samtb.model.beam import Beam, Hub
-from samtb.solve.integrate import SimulationError
+from samtb.solve.integrate import SimulationError, output_times
 from samtb.model.loads import Loads
 from samtb.model.motion import FreeHub, PDHub
 from samtb.model.root import CLAMPED, RootCondition
@@ -194,19 +194,6 @@ class CrosscheckHistory:
     steps: int
     newton_iterations: int
     metadata: dict = field(default_factory=dict)
-
-
-def output_times(duration: float, output_step: float) -> np.ndarray:
-    """The output grid of :func:`samtb.simulate_model`: multiples of ``output_step``, plus ``duration``."""
-    if not np.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration must be a finite number > 0, got {duration!r}")
-    if not np.isfinite(output_step) or output_step <= 0:
-        raise ValueError(f"output_step must be a finite number > 0, got {output_step!r}")
-    count = int(np.floor(duration / output_step + 1e-9)) + 1
-    t = np.arange(count) * output_step
-    if t[-1] < duration - 1e-12 * duration:
-        t = np.append(t, duration)
-    return t
 
 
 def _element_properties(beam: Beam, elements: int, points: int = 4, edges=None):

@@ -115,7 +115,7 @@ def register(main):
         import numpy as np
 
         t = result.t
-        # both runs sample the same grid (samtb.analysis.crosscheck.output_times); interpolate in case they differ
+        # both runs sample the same grid (samtb.solve.integrate.output_times); interpolate in case they differ
         v_exu = np.interp(t, hist.t, hist.v_tip)
         u_exu = np.interp(t, hist.t, hist.u_tip)
         table = np.column_stack([t, result.v_tip, v_exu, result.u_tip, u_exu])

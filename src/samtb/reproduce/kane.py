@@ -52,7 +52,7 @@ from samtb.reproduce.common import (
     crosscheck_table, exudyn_crosscheck, kane_beam, max_rel_diff, run,
 )
 from samtb.reproduce.texts import texts
-from samtb.solve.integrate import response_scales
+from samtb.solve.integrate import output_times, response_scales
 
 __all__ = ["fig3", "first_order_history", "FIRST_ORDER_MODES", "SPEEDS", "RAMP_TIME", "DURATION", "MODE_LADDER", "QUICK_MODES", "CROSSCHECK_SPEEDS"]
 
@@ -145,8 +145,7 @@ def first_order_history(model, motion, duration: float, output_step: float, rtol
     if "condensed" in model.slices:
         a_q[model.slices["condensed"]] = 1e-9
     atol = np.concatenate([a_q, a_q * max(w1, 1.0)])
-    count = int(np.floor(duration / output_step + 1e-9)) + 1
-    t_eval = np.arange(count) * output_step
+    t_eval = output_times(duration, output_step)
     sol = solve_ivp(rhs, (0.0, duration), np.zeros(2 * n), method="Radau", t_eval=t_eval, jac=jacobian,
                     rtol=rtol, atol=atol)
     if sol.status != 0:

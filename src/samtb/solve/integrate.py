@@ -418,6 +418,21 @@ class _Outcome(NamedTuple):
     compile_time: float = 0.0     # s spent compiling the compiled engine (0 when loaded from cache), not integrating
 
 
+def output_times(duration: float, output_step: float) -> np.ndarray:
+    """The output grid [s] of :func:`simulate_model`: the multiples of ``output_step`` up to ``duration``, and
+    ``duration`` itself when it is not one of them (within 1e-12 of it counts as one)."""
+    if not np.isfinite(duration) or duration <= 0:
+        raise ValueError(f"duration must be a finite number > 0, got {duration!r}")
+    if output_step is None or not np.isfinite(output_step) or output_step <= 0:
+        raise ValueError(f"output_step must be a finite number > 0, got {output_step!r}")
+    count = int(np.floor(duration / output_step + 1e-9)) + 1
+    # k * step can round past the duration (35 x 0.01 s is 0.35000000000000003 > 0.35): the last time is then it
+    t = np.minimum(np.arange(count) * output_step, duration)
+    if t[-1] < duration - 1e-12 * duration:
+        t = np.append(t, duration)
+    return t
+
+
 def simulate_model(
     model: Model,
     motion: Motion,
@@ -480,14 +495,7 @@ def simulate_model(
     """
     if not np.isfinite(duration) or duration <= 0:
         raise ValueError(f"duration must be a finite number > 0, got {duration!r}")
-    if t_eval is None:
-        if output_step is None or not np.isfinite(output_step) or output_step <= 0:
-            raise ValueError(f"output_step must be a finite number > 0, got {output_step!r}")
-        count = int(np.floor(duration / output_step + 1e-9)) + 1
-        t_eval = np.arange(count) * output_step
-        if t_eval[-1] < duration - 1e-12 * duration:
-            t_eval = np.append(t_eval, duration)
-    t_eval = np.asarray(t_eval, float)
+    t_eval = output_times(duration, output_step) if t_eval is None else np.asarray(t_eval, float)
     if controller is not None:
         if not isinstance(motion, FreeHub):
             raise ValueError(f"a controller drives a free hub (FreeHub or PDHub motion), not {type(motion).__name__}")
