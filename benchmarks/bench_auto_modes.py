@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from samtb import api
-from samtb.analysis import aposteriori
+from samtb.analysis import aposteriori, convergence
 from samtb.model import bases, quadrature
 from samtb.io.case import case_from_dict, read_toml
 
@@ -48,6 +48,7 @@ def _clear() -> None:
     api._CHOICES.clear()
     api._MODELS.clear()
     api._SAMPLES.clear()
+    convergence._ANALYSES.clear()
     bases._AT.clear()
     quadrature._gauss_elements.cache_clear()
     aposteriori._NUMPY_SECONDS[0] = 0.0        # a new process has spent nothing on numpy checks

@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
@@ -401,14 +402,24 @@ def _ladder(max_modes: int) -> list[int]:
     return sizes + [int(max_modes)]
 
 
+#: the eigen-analyses of :func:`_coupled` made in this process, per model (weakly: a model no one holds takes its
+#: entries with it; ``api`` keeps the models it builds) and speed: the cases of a sweep that share the model and
+#: the peak speed (a sweep of the ramp time, the duration, the damping, a gain) make them once
+_ANALYSES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
 def _coupled(build: Callable, options, modes: int, speed: float):
     """The coupled modes at ``speed``, the quasi-static tip response (:func:`static_tip`) and the modal
-    forcing of the undamped modes (:func:`modal_forcing`) of ``modes``."""
+    forcing of the undamped modes (:func:`modal_forcing`) of ``modes`` (remembered per model and speed,
+    :data:`_ANALYSES`: they depend on nothing else)."""
     from samtb.analysis.coupled import coupled_modes, linearise
 
     model = build(replace(options, modes=modes))
-    lin = linearise(model, speed)
-    return coupled_modes(lin), static_tip(model, lin), modal_forcing(model, lin)
+    per_speed = _ANALYSES.setdefault(model, {})
+    if float(speed) not in per_speed:
+        lin = linearise(model, speed)
+        per_speed[float(speed)] = coupled_modes(lin), static_tip(model, lin), modal_forcing(model, lin)
+    return per_speed[float(speed)]
 
 
 @dataclass(frozen=True)
