@@ -294,9 +294,10 @@ def _residuals_compiled(small, big, idx, t, theta, q, qd, w, wd):
 #: the check's kernels in :mod:`samtb.solve.kernels`
 _KERNELS = ("embedded_residuals", "newmark")
 #: the samples from which loading the check's kernels from numba's cache pays in the first check of a process:
-#: the load costs ~50 ms once (35 ms embedded_residuals, 13 ms newmark), the numpy path ~60 us a sample more
-#: than the compiled one (fgm_wedge at 5 modes: 83 ms against 31 ms on 1001 samples, under load)
-BREAK_EVEN_SAMPLES = 800
+#: the load costs ~50 ms once (35 ms embedded_residuals, 13 ms newmark), the numpy path ~100 us a sample more
+#: than the compiled one (idle machine, 1001 samples: fgm_wedge at 5 modes 158 ms against 60 ms, Kane 155 against
+#: 60; robot_arm at 3 modes, loaded, 801 samples: 136 against 43)
+BREAK_EVEN_SAMPLES = 500
 #: a sample of a model with loads counts this many: the numpy path's extra cost a sample with loads over that
 #: without. 1 since the load forces batch (one call a model): robot_arm at 3 modes, numpy against compiled on
 #: 143 samples, 25.7 ms against 8.8 ms with its loads (118 us a sample more), 19.8 ms against 6.6 ms without
