@@ -88,16 +88,17 @@ class Tolerances:
     fraction: float = 0.1
 
 
-def response_scales(model: Model, motion: Motion, duration: float) -> tuple[float, float, float]:
+def response_scales(model: Model, motion: Motion, duration: float, static=None) -> tuple[float, float, float]:
     r"""Magnitudes of slope [rad] and strain [-] to expect, and the first natural frequency [rad/s].
 
     A linear static solve at rest, :math:`Kq = J(0)^T f`, under the largest inertial
     load of the motion: transverse :math:`\rho A\,|\ddot\theta|_{max}(r_0 + s)` and
     axial :math:`\rho A\,\dot\theta^2_{max}(r_0 + s)`. A free hub's acceleration is
     estimated from its torque and the rigid inertia. The frequency is the lowest of
-    :math:`K\phi = \omega^2 M(0)\phi` over the slope coordinates.
+    :math:`K\phi = \omega^2 M(0)\phi` over the slope coordinates. ``static``: :func:`_static_response` of the
+    same arguments when the caller has it.
     """
-    q, mass = _static_response(model, motion, duration)
+    q, mass = _static_response(model, motion, duration) if static is None else static
     sl = model.slices
     slope = float(np.abs(model.phi_alpha @ q[sl["alpha"]]).max())
     strain = float(np.abs(model.phi_epsilon @ q[sl["epsilon"]]).max())
@@ -164,20 +165,20 @@ def _pd_scales(motion: PDHub, ts: np.ndarray, inertia: float) -> tuple[float, fl
     return abs(motion.initial_speed) + speed, min(acc, motion.torque_limit / inertia)
 
 
-def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0) -> float:
+def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0, static=None) -> float:
     """Absolute tolerance [J] of the dissipated-energy state: ``rtol * fraction`` of the larger of the
     strain energy of the static response (:func:`response_scales`) and the elastic energy of the initial
     state (a free decay has no hub load), so that D is held to the relative accuracy of the motion."""
-    q, mass = _static_response(model, motion, duration)
+    q, mass = _static_response(model, motion, duration) if static is None else static
     k = model.stiffness
     e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0 + 0.5 * qd0 @ mass[1:, 1:] @ qd0, 1e-30)
     return tol.rtol * tol.fraction * e_ref
 
 
-def _work_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0) -> float:
+def _work_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, static=None) -> float:
     """Absolute tolerance [J] of the external-work state: ``rtol * fraction`` of the larger of the strain
     energy of the static response (loads included) and the work of the loads' hub moment over one radian."""
-    q, _ = _static_response(model, motion, duration)
+    q, _ = _static_response(model, motion, duration) if static is None else static
     k = model.stiffness
     zero = np.zeros(model.n)
     theta = motion.initial_angle if isinstance(motion, FreeHub) else motion(0.0)[0]
@@ -186,10 +187,15 @@ def _work_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q
     return tol.rtol * tol.fraction * e_ref
 
 
-def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances) -> np.ndarray:
+def _needs_scales(tol: Tolerances) -> bool:
+    """Whether the absolute tolerances need :func:`response_scales` (some are not given)."""
+    return tol.atol_slope is None or tol.atol_strain is None or tol.rate is None
+
+
+def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances, static=None) -> np.ndarray:
     free = isinstance(motion, FreeHub)
-    need = tol.atol_slope is None or tol.atol_strain is None or tol.rate is None
-    slope, strain, omega1 = response_scales(model, motion, duration) if need else (0.0, 0.0, 0.0)
+    need = _needs_scales(tol)
+    slope, strain, omega1 = response_scales(model, motion, duration, static) if need else (0.0, 0.0, 0.0)
     # floors: a motion without loads (constant speed from rest, zero torque) still gets sane tolerances
     a_slope = tol.atol_slope if tol.atol_slope is not None else tol.rtol * tol.fraction * max(slope, 1e-6)
     a_strain = tol.atol_strain if tol.atol_strain is not None else tol.rtol * tol.fraction * max(strain, 1e-9)
@@ -542,11 +548,15 @@ def simulate_model(
         # trapezoidal profiles jump in theta_ddot: bound the step by a quarter of the shortest phase
         # so that the error test samples every phase of the profile (none is stepped over)
         max_step = min(max_step, motion.max_step)
-    atol = _atol_vector(model, motion, duration, tolerances)
+    # the static response under the motion's largest loads, which the tolerances scale by: formed once (each of
+    # the three scales below took its own, 41 load evaluations each with loads)
+    static = (_static_response(model, motion, duration)
+              if _needs_scales(tolerances) or model.damped or model.loads.active else None)
+    atol = _atol_vector(model, motion, duration, tolerances, static)
     if model.damped:
-        atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0))
+        atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0, static))
     if model.loads.active:
-        atol = np.append(atol, _work_atol(model, motion, duration, tolerances, q0))
+        atol = np.append(atol, _work_atol(model, motion, duration, tolerances, q0, static))
     if system.integral:   # z [rad s]: the angle's tolerance held over the run
         atol = np.append(atol, atol[0] * duration)
     if system.stateful:   # the controller's own scale, or the hub angle's
