@@ -404,7 +404,8 @@ def _ladder(max_modes: int) -> list[int]:
 
 #: the eigen-analyses of :func:`_coupled` made in this process, per model (weakly: a model no one holds takes its
 #: entries with it; ``api`` keeps the models it builds) and speed: the cases of a sweep that share the model and
-#: the peak speed (a sweep of the ramp time, the duration, the damping, a gain) make them once
+#: the peak speed (a sweep of the ramp time, the duration, the tolerances, a PD gain; not of the damping, which
+#: changes the model) make them once
 _ANALYSES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
