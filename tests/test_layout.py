@@ -71,8 +71,10 @@ SOURCES = sorted([*SRC.rglob("*.py"), *(ROOT / "benchmarks").glob("*.py"), *(ROO
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_sources_compile_without_warnings(path):
     """No invalid escape sequence (a docstring's LaTeX ``\\mathcal`` outside a raw string: a DeprecationWarning
-    now, a SyntaxError later) nor any other compile warning, and no docstring with a tab (LaTeX's ``\\theta``
-    outside a raw string is a tab and "heta")."""
+    now, a SyntaxError later) nor any other compile warning, and no docstring with a control character but the
+    newline: LaTeX outside a raw string turns ``\\theta`` into a tab and "heta", ``\\big``, ``\\beta`` into a
+    backspace, ``\\frac`` a form feed, ``\\rho`` a carriage return, ``\\varepsilon`` a vertical tab,
+    ``\\alpha`` a bell."""
     import warnings
 
     text = path.read_text(encoding="utf-8")
@@ -82,4 +84,5 @@ def test_sources_compile_without_warnings(path):
     for node in ast.walk(tree):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             doc = ast.get_docstring(node, clean=False)
-            assert doc is None or "\t" not in doc, (path, getattr(node, "name", "module"))
+            bad = sorted({hex(ord(c)) for c in doc or "" if ord(c) < 32 and c != "\n"})
+            assert not bad, (path, getattr(node, "name", "module"), bad)

@@ -144,8 +144,8 @@ def test_which_path(run, monkeypatch):
     assert ap._compiled_ready(result, 1)   # loaded in this process
     monkeypatch.setattr(ap, "_kernels_loaded", lambda: False)   # as in a new process
     monkeypatch.setattr(ap, "_NUMPY_SECONDS", [0.0])
-    weight = ap.LOADED_WEIGHT if result.model.loads.active else 1
-    assert not ap._compiled_ready(result, ap.BREAK_EVEN_SAMPLES // weight - 1)
+    weight = ap.sample_weight(result.model)
+    assert not ap._compiled_ready(result, int(ap.BREAK_EVEN_SAMPLES // weight) - 1)
     assert ap._compiled_ready(result, ap.BREAK_EVEN_SAMPLES)   # the kernels are in the cache (loaded above)
     # rent or buy: once the process's numpy checks have taken the kernels' load time, a small check loads them
     monkeypatch.setattr(ap, "_NUMPY_SECONDS", [ap.KERNEL_LOAD_SECONDS])

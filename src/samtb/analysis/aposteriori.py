@@ -298,12 +298,6 @@ _KERNELS = ("embedded_residuals", "newmark")
 #: than the compiled one (idle machine, 1001 samples: fgm_wedge at 5 modes 158 ms against 60 ms, Kane 155 against
 #: 60; robot_arm at 3 modes, loaded, 801 samples: 136 against 43)
 BREAK_EVEN_SAMPLES = 500
-#: a sample of a model with loads counts this many: the numpy path's extra cost a sample with loads over that
-#: without. 1 since the load forces batch (one call a model): robot_arm at 3 modes, numpy against compiled on
-#: 143 samples, 25.7 ms against 8.8 ms with its loads (118 us a sample more), 19.8 ms against 6.6 ms without
-#: them (93 us), fgm_wedge at 5 modes 209 ms against 62 ms on 1001 samples (147 us), one process, under load;
-#: it was 7 while they took one Python call a state (63 ms against 9 ms on robot_arm, 377 us a sample more)
-LOADED_WEIGHT = 1
 #: the run's model size (nodes x coordinates) at which BREAK_EVEN_SAMPLES was measured (fgm_wedge at 5 modes: 52 x 11)
 SAMPLE_WORK = 52 * 11
 
@@ -314,9 +308,10 @@ def sample_weight(model) -> float:
     (nodes x 2n) integrand a state, the compiled twin's per-element products far cheaper), so a sample of a
     model larger than the measured one's (:data:`SAMPLE_WORK`) counts in proportion: the NREL 5-MW blade at 20
     modes (1428 nodes x 40) counts 100, its 72-sample check taking 1.5 s on the numpy path and 0.17 s compiled
-    (it ran numpy while the samples alone decided); times :data:`LOADED_WEIGHT` with loads."""
-    size = model.node_mass.size * model.n / SAMPLE_WORK
-    return max(1.0, size) * (LOADED_WEIGHT if model.loads.active else 1)
+    (it ran numpy while the samples alone decided). Loads add nothing since their forces batch (one call a
+    model): robot_arm at 3 modes, 143 samples, 118 us a sample more than compiled with its loads, 93 us without
+    (under load); they counted 7 while they took one Python call a state (377 us)."""
+    return max(1.0, model.node_mass.size * model.n / SAMPLE_WORK)
 
 
 #: the one-off cost [s] of loading the check's kernels from numba's cache (above); a process whose numpy checks

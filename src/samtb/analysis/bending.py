@@ -190,9 +190,8 @@ def _add_point_masses(model: Model, plane: str, idx: np.ndarray, mass: np.ndarra
     * stiffening :math:`m\Omega^2R_c` added to :math:`\hat N(s)` for :math:`s < s_p`, and
       :math:`m\Omega^2R_c\,d\,\psi_p^T\psi_p` (the offset arm's own foreshortening);
     * chordwise: the in-plane softening :math:`-m\Omega^2u^Tu` (from :math:`-\tfrac12 m\Omega^2 y_c^2`);
-    * flapwise: :math:`-\Omega^2J\psi_p^T\psi_p`, the term of the sections' :math:`
-ho I` (module
-      docstring), the body's inertia about the flap axis taken as :math:`J` like a section's.
+    * flapwise: :math:`-\Omega^2J\psi_p^T\psi_p`, the term of the sections' :math:`\rho I`
+      (module docstring), the body's inertia about the flap axis taken as :math:`J` like a section's.
     """
     if not model.point_masses:
         return

@@ -490,31 +490,28 @@ def sample(motion, t) -> np.ndarray:
         if motion.shaper is None:
             return _slew_samples(float(motion.angle), float(motion.slew_time), float(motion.start_time), motion.code,
                                  motion.fraction, t)
-        out = np.zeros(t.shape + (3,))
-        for a, d in zip(motion.shaper.amplitudes, motion.shaper.times):   # the order of shaped_slew_law
-            out += a * _slew_samples(float(motion.angle), float(motion.slew_time), float(motion.start_time) + d,
-                                     motion.code, motion.fraction, t)
-        return out
+        return _shaped_slew_samples(float(motion.angle), float(motion.slew_time), float(motion.start_time),
+                                    motion.code, motion.fraction, motion.shaper.amplitudes, motion.shaper.times, t)
     if isinstance(motion, TabulatedMotion):
         s = motion._spline
         t0, t1 = s.x[0], s.x[-1]
         tc = np.clip(t, t0, t1)
         out = np.stack([s(tc), s(tc, 1), s(tc, 2)], axis=-1)
-        after = t > t1
+        after = t > t1     # constant speed after the last sample
         w = float(s(t1, 1))
-        out[after] = np.stack([float(s(t1)) + w * (t[after] - t1), np.full(int(after.sum()), w),
-                               np.zeros(int(after.sum()))], axis=-1)
+        out[after, 0] = float(s(t1)) + w * (t[after] - t1)
+        out[after, 1] = w
+        out[after, 2] = 0.0
         return out
     if isinstance(motion, PDHub):   # its reference (angle, speed; zero acceleration column: not sampled)
-        change = float(motion.target - motion.initial_angle)
-        if motion.slew_time == 0.0:
-            return np.stack([np.full(t.shape, float(motion.initial_angle) + change), np.zeros(t.shape),
-                             np.zeros(t.shape)], axis=-1)
+        start, change = float(motion.initial_angle), float(motion.target - motion.initial_angle)
         out = np.zeros(t.shape + (3,))
-        for a, d in zip(*motion.impulses):   # the order of pd_reference
-            out += a * _slew_samples(change, float(motion.slew_time), d, motion.code, motion.fraction, t)
-        out[..., 0] += float(motion.initial_angle)
-        out[..., 2] = 0.0
+        if motion.slew_time == 0.0:
+            out[..., 0] = start + change
+            return out
+        out[..., :2] = _shaped_slew_samples(change, float(motion.slew_time), 0.0, motion.code, motion.fraction,
+                                            *motion.impulses, t)[..., :2]
+        out[..., 0] += start
         return out
     return np.array([motion(x) for x in t.ravel()], dtype=float).reshape(t.shape + (3,))
 
@@ -533,6 +530,15 @@ def _spin_up_samples(omega: float, ramp_time: float, t: np.ndarray) -> np.ndarra
     out[after, 0] = w * T / 2.0 + w * (t[after] - T)
     out[after, 1] = w
     out[after, 2] = 0.0
+    return out
+
+
+def _shaped_slew_samples(angle, slew_time, start_time, profile, accel_fraction, amplitudes, times, t) -> np.ndarray:
+    """:func:`shaped_slew_law` at the times ``t``: the impulses' slews summed in its order (array form of
+    :func:`sample`)."""
+    out = np.zeros(t.shape + (3,))
+    for a, d in zip(amplitudes, times):
+        out += a * _slew_samples(angle, slew_time, start_time + d, profile, accel_fraction, t)
     return out
 
 

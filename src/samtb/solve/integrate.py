@@ -165,20 +165,22 @@ def _pd_scales(motion: PDHub, ts: np.ndarray, inertia: float) -> tuple[float, fl
     return abs(motion.initial_speed) + speed, min(acc, motion.torque_limit / inertia)
 
 
-def _dissipation_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, qd0, static=None) -> float:
+def _dissipation_atol(model: Model, tol: Tolerances, q0, qd0, static) -> float:
     """Absolute tolerance [J] of the dissipated-energy state: ``rtol * fraction`` of the larger of the
-    strain energy of the static response (:func:`response_scales`) and the elastic energy of the initial
-    state (a free decay has no hub load), so that D is held to the relative accuracy of the motion."""
-    q, mass = _static_response(model, motion, duration) if static is None else static
+    strain energy of the static response (``static``: :func:`_static_response`, as :func:`response_scales`
+    takes it) and the elastic energy of the initial state (a free decay has no hub load), so that D is held to
+    the relative accuracy of the motion."""
+    q, mass = static
     k = model.stiffness
     e_ref = max(0.5 * q @ k @ q, 0.5 * q0 @ k @ q0 + 0.5 * qd0 @ mass[1:, 1:] @ qd0, 1e-30)
     return tol.rtol * tol.fraction * e_ref
 
 
-def _work_atol(model: Model, motion: Motion, duration: float, tol: Tolerances, q0, static=None) -> float:
+def _work_atol(model: Model, motion: Motion, tol: Tolerances, q0, static) -> float:
     """Absolute tolerance [J] of the external-work state: ``rtol * fraction`` of the larger of the strain
-    energy of the static response (loads included) and the work of the loads' hub moment over one radian."""
-    q, _ = _static_response(model, motion, duration) if static is None else static
+    energy of the static response (``static``: :func:`_static_response`, loads included) and the work of the
+    loads' hub moment over one radian."""
+    q, _ = static
     k = model.stiffness
     zero = np.zeros(model.n)
     theta = motion.initial_angle if isinstance(motion, FreeHub) else motion(0.0)[0]
@@ -192,7 +194,7 @@ def _needs_scales(tol: Tolerances) -> bool:
     return tol.atol_slope is None or tol.atol_strain is None or tol.rate is None
 
 
-def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances, static=None) -> np.ndarray:
+def _atol_vector(model: Model, motion: Motion, duration: float, tol: Tolerances, static) -> np.ndarray:
     free = isinstance(motion, FreeHub)
     need = _needs_scales(tol)
     slope, strain, omega1 = response_scales(model, motion, duration, static) if need else (0.0, 0.0, 0.0)
@@ -554,9 +556,9 @@ def simulate_model(
               if _needs_scales(tolerances) or model.damped or model.loads.active else None)
     atol = _atol_vector(model, motion, duration, tolerances, static)
     if model.damped:
-        atol = np.append(atol, _dissipation_atol(model, motion, duration, tolerances, q0, qd0, static))
+        atol = np.append(atol, _dissipation_atol(model, tolerances, q0, qd0, static))
     if model.loads.active:
-        atol = np.append(atol, _work_atol(model, motion, duration, tolerances, q0, static))
+        atol = np.append(atol, _work_atol(model, motion, tolerances, q0, static))
     if system.integral:   # z [rad s]: the angle's tolerance held over the run
         atol = np.append(atol, atol[0] * duration)
     if system.stateful:   # the controller's own scale, or the hub angle's
